@@ -1,0 +1,55 @@
+//! Time integration: one file per scheme, all calling the one force path
+//! [`crate::forces::evaluate`] through [`ForceModel`].
+//!
+//! A stepper advances a [`State`] by `dt`. It receives the evaluation at the
+//! current committed state and writes the evaluation at the new committed state,
+//! which the run loop uses for the energy budget and the metrics. History (belt
+//! maxima, payout) is committed by the run loop after the step, never inside it,
+//! so multi-stage schemes see the same history in every stage.
+//!
+//! The default step comes from [`crate::Model::stable_step`].
+
+pub mod rk4;
+pub mod verlet;
+
+use crate::forces::brake::BrakeLaw;
+use crate::forces::environment::Environment;
+use crate::forces::{evaluate, Evaluation};
+use crate::model::Model;
+use crate::state::State;
+use glam::DVec3;
+
+/// The model with its control and environment laws: what a force evaluation needs.
+pub struct ForceModel<'a> {
+    /// The net.
+    pub model: &'a Model,
+    /// The tether brake.
+    pub brake: &'a BrakeLaw,
+    /// The surroundings.
+    pub environment: &'a dyn Environment,
+}
+
+impl ForceModel<'_> {
+    /// Evaluates all forces at a trial state (see [`crate::forces::evaluate`]).
+    pub fn evaluate(&self, state: &State, time: f64, position: &[DVec3], velocity: &[DVec3], out: &mut Evaluation) {
+        evaluate(self.model, self.brake, self.environment, state, time, position, velocity, out);
+    }
+}
+
+/// A time-stepping scheme.
+pub trait TimeStepper: Send {
+    /// Advances `state` (positions, velocities, time) by `dt` seconds. `current` is
+    /// the evaluation at the state on entry; `next` receives the one at the state on exit.
+    fn step(
+        &mut self,
+        forces: &ForceModel<'_>,
+        state: &mut State,
+        dt: f64,
+        current: &Evaluation,
+        next: &mut Evaluation,
+    );
+    /// Force evaluations per step (work counter).
+    fn evaluations_per_step(&self) -> usize;
+    /// The scheme's scenario name (`"verlet"`, `"rk4"`).
+    fn name(&self) -> &'static str;
+}

@@ -1,0 +1,77 @@
+//! Classical fourth-order Runge-Kutta on `x' = v, v' = F(x, v) / m`, four force
+//! evaluations a step (the first reused from the end of the previous step). Not
+//! symplectic; kept as an independent cross-check of [`super::verlet`].
+
+use super::{ForceModel, TimeStepper};
+use crate::forces::Evaluation;
+use crate::state::State;
+use glam::DVec3;
+
+/// Classical RK4.
+#[derive(Clone, Debug, Default)]
+pub struct RungeKutta4 {
+    x0: Vec<DVec3>,
+    v0: Vec<DVec3>,
+    sum_x: Vec<DVec3>,
+    sum_v: Vec<DVec3>,
+    x: Vec<DVec3>,
+    v: Vec<DVec3>,
+    stage: Evaluation,
+}
+
+impl TimeStepper for RungeKutta4 {
+    fn step(
+        &mut self,
+        forces: &ForceModel<'_>,
+        state: &mut State,
+        dt: f64,
+        current: &Evaluation,
+        next: &mut Evaluation,
+    ) {
+        let n = state.position.len();
+        for b in [&mut self.x0, &mut self.v0, &mut self.sum_x, &mut self.sum_v, &mut self.x, &mut self.v] {
+            b.resize(n, DVec3::ZERO);
+        }
+        if self.stage.force.len() != n {
+            self.stage = current.clone();
+        }
+        self.x0.copy_from_slice(&state.position);
+        self.v0.copy_from_slice(&state.velocity);
+        let im = &state.inverse_mass;
+        // Stage 1 from `current`.
+        for i in 0..n {
+            let (kx, kv) = (self.v0[i], current.force[i] * im[i]);
+            self.sum_x[i] = kx;
+            self.sum_v[i] = kv;
+            self.x[i] = self.x0[i] + kx * (0.5 * dt);
+            self.v[i] = self.v0[i] + kv * (0.5 * dt);
+        }
+        let t0 = state.time;
+        // Stages 2 and 3.
+        for (t_frac, next_frac) in [(0.5, 0.5), (0.5, 1.0)] {
+            forces.evaluate(state, t0 + t_frac * dt, &self.x, &self.v, &mut self.stage);
+            for i in 0..n {
+                let (kx, kv) = (self.v[i], self.stage.force[i] * im[i]);
+                self.sum_x[i] += kx * 2.0;
+                self.sum_v[i] += kv * 2.0;
+                self.x[i] = self.x0[i] + kx * (next_frac * dt);
+                self.v[i] = self.v0[i] + kv * (next_frac * dt);
+            }
+        }
+        // Stage 4.
+        forces.evaluate(state, t0 + dt, &self.x, &self.v, &mut self.stage);
+        for i in 0..n {
+            let (kx, kv) = (self.v[i], self.stage.force[i] * im[i]);
+            state.position[i] = self.x0[i] + (self.sum_x[i] + kx) * (dt / 6.0);
+            state.velocity[i] = self.v0[i] + (self.sum_v[i] + kv) * (dt / 6.0);
+        }
+        state.time = t0 + dt;
+        forces.evaluate(state, state.time, &state.position, &state.velocity, next);
+    }
+    fn evaluations_per_step(&self) -> usize {
+        4
+    }
+    fn name(&self) -> &'static str {
+        "rk4"
+    }
+}

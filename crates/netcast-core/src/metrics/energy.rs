@@ -1,0 +1,58 @@
+//! The energy budget.
+//!
+//! ```text
+//! E_0 = K + U_threads + U_belts + D_damping + D_tearing + D_brake - W_environment
+//! ```
+//!
+//! `K = sum m v^2 / 2` is the kinetic energy of the free nodes, `U_threads` the
+//! elastic energy `k (l - l0)^2 / 2` of the taut threads, `U_belts` the recoverable
+//! elastic energy of the belts, all state functions (J).
+//!
+//! The other terms are the work each non-conservative force does in the time
+//! scheme, summed over the steps. Velocity Verlet changes the kinetic energy over a
+//! step by exactly `dK = dt/4 sum_i (F_i,n + F_i,n+1) . (v_i,n + v_i,n+1)`, so this
+//! same sum, restricted to one kind of force, is that force's share of `dK`:
+//! - damping: the damping part `T_d = T - k (l - l0)` of every thread (it includes
+//!   the clamp that stops a thread from pushing),
+//! - tearing: the work done on the belts less their recoverable energy `U_belts`,
+//! - brake: the work of the brake force on `M_N`, negated,
+//! - environment: the work of the environment's forces, `W_environment`.
+//!
+//! The fixed launcher node does no work. What is left, the closure error
+//! `(K + U + D - W) / E_0 - 1`, is the discrepancy between the work of the threads'
+//! elastic forces and the change of their elastic energy: the integration error of
+//! the conservative part. Under RK4 the same sums are a second-order estimate.
+//! The dissipated terms themselves converge with the step (docs/validation.md).
+
+use serde::{Deserialize, Serialize};
+
+/// The energy budget at one time, J.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct EnergyBudget {
+    /// Initial total energy E_0 (the launch kinetic energy), J.
+    pub initial_j: f64,
+    /// Kinetic energy, J.
+    pub kinetic_j: f64,
+    /// Elastic energy in the threads, J.
+    pub elastic_threads_j: f64,
+    /// Recoverable elastic energy in the belts, J.
+    pub elastic_belts_j: f64,
+    /// Dissipated by thread damping, J.
+    pub damping_j: f64,
+    /// Absorbed by tearing the belts, J.
+    pub tearing_j: f64,
+    /// Dissipated by the tether brake, J.
+    pub brake_j: f64,
+    /// Work done on the net by the environment, J.
+    pub environment_work_j: f64,
+    /// Closure error relative to E_0: (K + U + D - W) / E_0 - 1.
+    pub closure_rel: f64,
+}
+
+impl EnergyBudget {
+    /// Sum of the stored and dissipated terms less the environment's work, J.
+    pub fn accounted_j(&self) -> f64 {
+        self.kinetic_j + self.elastic_threads_j + self.elastic_belts_j + self.damping_j + self.tearing_j + self.brake_j
+            - self.environment_work_j
+    }
+}

@@ -1,0 +1,31 @@
+//! Metrics: what a run reports (paper section 3.2), each a named function or a
+//! small tracker fed once a step.
+
+pub mod area;
+pub mod energy;
+pub mod working;
+
+use crate::model::Model;
+use glam::DVec3;
+
+/// Centre of mass of the net (mesh nodes, centre node and pilot masses; not the
+/// tether) and its velocity: positions in m, velocity in m/s.
+#[derive(Clone, Copy, Debug, Default, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct CentreOfMass {
+    /// Position, m.
+    pub position: DVec3,
+    /// Velocity, m/s.
+    pub velocity: DVec3,
+}
+
+/// Mass-weighted mean position and velocity of the net nodes and pilot masses.
+pub fn centre_of_mass(model: &Model, position: &[DVec3], velocity: &[DVec3]) -> CentreOfMass {
+    let (mut m, mut p, mut v) = (0.0, DVec3::ZERO, DVec3::ZERO);
+    for i in 0..model.net_node_count {
+        let mi = model.mass[i];
+        m += mi;
+        p += position[i] * mi;
+        v += velocity[i] * mi;
+    }
+    CentreOfMass { position: p / m, velocity: v / m }
+}

@@ -1,0 +1,487 @@
+//! The model: topology, lumped masses and element constants, built once from a
+//! [`Scenario`] and then shared immutably by every step.
+//!
+//! # Nodes
+//! All nodes live in one index space, in this order:
+//! 1. the `N x N` mesh nodes, node `(i, j)` at index `j * N + i`, design position
+//!    `((i - (N-1)/2) h, (j - (N-1)/2) h, 0)` with `h = a / (N - 1)` and `a = sqrt(A_d)`;
+//! 2. for even `N`, the centre node C where the diagonals cross (for odd `N`, C is the
+//!    middle mesh node);
+//! 3. the four pilot masses, in corner order (-x-y, +x-y, +x+y, -x+y);
+//! 4. the stored tether nodes `t_1 .. t_K` (C is `t_0`); `t_K` is fixed to the launcher.
+//!
+//! # Links
+//! A link is a tension-only spring-damper between two nodes (eqs. 1-5). Its
+//! stiffness is `k = E A / l0` (N/m) and its damping coefficient
+//! `c = 2 zeta sqrt(m_seg k) = 2 zeta A sqrt(rho E)` (N s/m), with `m_seg = rho A l0`.
+//! Each link's mass goes half to each end node; pilot masses add to their nodes.
+//!
+//! # Belts
+//! One tear belt in parallel with every diagonal segment (C included), massless.
+
+use crate::scenario::{BeltLaw, Material, Scenario, PILOT_COUNT};
+use glam::DVec3;
+
+/// Class of a thread, for materials and per-class reports.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
+pub enum ThreadClass {
+    /// Inner mesh threads (thin).
+    Mesh = 0,
+    /// Edge lines on the perimeter.
+    Edge = 1,
+    /// Diagonal lines.
+    Diagonal = 2,
+    /// Pilot risers.
+    Riser = 3,
+    /// The connecting tether.
+    Tether = 4,
+}
+
+impl ThreadClass {
+    /// All classes, in index order.
+    pub const ALL: [ThreadClass; 5] =
+        [ThreadClass::Mesh, ThreadClass::Edge, ThreadClass::Diagonal, ThreadClass::Riser, ThreadClass::Tether];
+    /// Lower-case name, as used in scenario keys and output columns.
+    pub fn name(self) -> &'static str {
+        match self {
+            ThreadClass::Mesh => "mesh",
+            ThreadClass::Edge => "edge",
+            ThreadClass::Diagonal => "diagonal",
+            ThreadClass::Riser => "riser",
+            ThreadClass::Tether => "tether",
+        }
+    }
+}
+
+/// What a node is, for error messages and writers.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum NodeKind {
+    /// Mesh node `(i, j)`.
+    Mesh {
+        /// Column index, 0..N.
+        i: usize,
+        /// Row index, 0..N.
+        j: usize,
+    },
+    /// The added centre node of an even-N net.
+    Centre,
+    /// Pilot mass `k` (0..4).
+    Pilot(usize),
+    /// Tether node `t_k` (k >= 1; `t_0` is the net centre).
+    Tether(usize),
+}
+
+impl std::fmt::Display for NodeKind {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            NodeKind::Mesh { i, j } => write!(f, "mesh node ({i}, {j})"),
+            NodeKind::Centre => write!(f, "centre node C"),
+            NodeKind::Pilot(k) => write!(f, "pilot mass {k}"),
+            NodeKind::Tether(k) => write!(f, "tether node t{k}"),
+        }
+    }
+}
+
+/// Tension-only spring-damper elements, as structure-of-arrays.
+#[derive(Clone, Debug, Default)]
+pub struct LinkSet {
+    /// First end node.
+    pub a: Vec<u32>,
+    /// Second end node.
+    pub b: Vec<u32>,
+    /// Natural length l0, m.
+    pub rest_length: Vec<f64>,
+    /// Stiffness k = E A / l0, N/m.
+    pub stiffness: Vec<f64>,
+    /// Damping coefficient c = 2 zeta A sqrt(rho E), N s/m.
+    pub damping: Vec<f64>,
+    /// Thread class.
+    pub class: Vec<ThreadClass>,
+}
+
+impl LinkSet {
+    /// Number of links.
+    pub fn len(&self) -> usize {
+        self.a.len()
+    }
+    /// Whether there are no links.
+    pub fn is_empty(&self) -> bool {
+        self.a.is_empty()
+    }
+    fn push(&mut self, a: usize, b: usize, l0: f64, m: &Material, class: ThreadClass) {
+        let area = m.area();
+        self.a.push(a as u32);
+        self.b.push(b as u32);
+        self.rest_length.push(l0);
+        self.stiffness.push(m.youngs_modulus * area / l0);
+        self.damping.push(2.0 * m.damping_ratio * area * (m.density * m.youngs_modulus).sqrt());
+        self.class.push(class);
+    }
+}
+
+/// Constants of the tear-belt law, shared by all belts except the lengths.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct BeltParams {
+    /// Force law.
+    pub law: BeltLaw,
+    /// Tearing force f, N.
+    pub force: f64,
+}
+
+/// Tear belts, one per diagonal segment, as structure-of-arrays.
+#[derive(Clone, Debug, Default)]
+pub struct BeltSet {
+    /// First end node.
+    pub a: Vec<u32>,
+    /// Second end node.
+    pub b: Vec<u32>,
+    /// Distance of the ends in the folded state, m (elongation is measured from it).
+    pub folded_length: Vec<f64>,
+    /// End of the elastic branch, l1, m.
+    pub l1: Vec<f64>,
+    /// Start of softening, l2, m.
+    pub l2: Vec<f64>,
+    /// Breaking elongation, l3, m.
+    pub l3: Vec<f64>,
+}
+
+impl BeltSet {
+    /// Number of belts.
+    pub fn len(&self) -> usize {
+        self.a.len()
+    }
+    /// Whether there are no belts.
+    pub fn is_empty(&self) -> bool {
+        self.a.is_empty()
+    }
+}
+
+/// The connecting tether's chain, in payout order.
+#[derive(Clone, Debug, Default)]
+pub struct TetherChain {
+    /// Node indices `t_0 = C, t_1, ..., t_K`; `t_K` is fixed to the launcher.
+    pub nodes: Vec<u32>,
+    /// Natural length of each segment, m.
+    pub segment_length: f64,
+    /// Linear density, kg/m.
+    pub linear_density: f64,
+    /// Index in [`LinkSet`] of segment `(t_k, t_{k+1})`, for k = 0..K.
+    pub links: Vec<u32>,
+}
+
+/// The whole model, immutable during a run.
+#[derive(Clone, Debug)]
+pub struct Model {
+    /// Nodes on each edge, N.
+    pub nodes_per_edge: usize,
+    /// Total node count.
+    pub node_count: usize,
+    /// What each node is.
+    pub kinds: Vec<NodeKind>,
+    /// Lumped mass of each node, kg.
+    pub mass: Vec<f64>,
+    /// Folded (initial) position of each node, m.
+    pub initial_position: Vec<DVec3>,
+    /// Initial velocity of each node, m/s.
+    pub initial_velocity: Vec<DVec3>,
+    /// Spring-damper links.
+    pub links: LinkSet,
+    /// Tear belts (empty when disabled).
+    pub belts: BeltSet,
+    /// Shared belt constants.
+    pub belt_params: BeltParams,
+    /// The tether chain (None when disabled).
+    pub tether: Option<TetherChain>,
+    /// Index of the centre node C.
+    pub centre: usize,
+    /// Indices of the pilot masses.
+    pub pilots: [usize; PILOT_COUNT],
+    /// Perimeter mesh nodes in counter-clockwise order (for the spread area).
+    pub perimeter: Vec<u32>,
+    /// Nodes whose mean position is the net's centre of mass: mesh, C and pilots.
+    pub net_node_count: usize,
+    /// Design area A_d, m^2.
+    pub design_area: f64,
+    /// For each node, its incident links as (link index, sign): force on the node is
+    /// `sign * link_force[link]`. Fixed order, so sums are deterministic. CSR offsets.
+    pub incidence_offsets: Vec<u32>,
+    /// CSR entries of [`Model::incidence_offsets`]: link index with its sign in bit 31.
+    pub incidence: Vec<u32>,
+    /// Same as `incidence` for belts.
+    pub belt_incidence_offsets: Vec<u32>,
+    /// CSR entries for belts.
+    pub belt_incidence: Vec<u32>,
+}
+
+/// Bit that marks "this node is the link's second end" in incidence entries.
+pub const SECOND_END: u32 = 1 << 31;
+
+fn csr(node_count: usize, a: &[u32], b: &[u32]) -> (Vec<u32>, Vec<u32>) {
+    let mut count = vec![0u32; node_count + 1];
+    for (&i, &j) in a.iter().zip(b) {
+        count[i as usize + 1] += 1;
+        count[j as usize + 1] += 1;
+    }
+    for k in 0..node_count {
+        count[k + 1] += count[k];
+    }
+    let mut fill = count.clone();
+    let mut entries = vec![0u32; 2 * a.len()];
+    for (l, (&i, &j)) in a.iter().zip(b).enumerate() {
+        entries[fill[i as usize] as usize] = l as u32;
+        fill[i as usize] += 1;
+        entries[fill[j as usize] as usize] = l as u32 | SECOND_END;
+        fill[j as usize] += 1;
+    }
+    (count, entries)
+}
+
+impl Model {
+    /// Builds the model of a scenario. The scenario must be valid
+    /// ([`Scenario::validate`]); this is checked.
+    pub fn build(s: &Scenario) -> Result<Model, crate::scenario::ScenarioError> {
+        s.validate()?;
+        let n = s.net.nodes_per_edge;
+        let side = s.net.design_area.sqrt();
+        let h = side / (n - 1) as f64;
+        let s0 = s.net.fold_factor;
+        let mesh = |i: usize, j: usize| j * n + i;
+        let mut kinds = Vec::new();
+        let mut design = Vec::new();
+        let half = (n - 1) as f64 / 2.0;
+        for j in 0..n {
+            for i in 0..n {
+                kinds.push(NodeKind::Mesh { i, j });
+                design.push(DVec3::new((i as f64 - half) * h, (j as f64 - half) * h, 0.0));
+            }
+        }
+        let centre = if n % 2 == 0 {
+            kinds.push(NodeKind::Centre);
+            design.push(DVec3::ZERO);
+            n * n
+        } else {
+            mesh(n / 2, n / 2)
+        };
+        let corners = [mesh(0, 0), mesh(n - 1, 0), mesh(n - 1, n - 1), mesh(0, n - 1)];
+        let mut pilots = [0usize; PILOT_COUNT];
+        let mut initial_position: Vec<DVec3> = design.iter().map(|p| *p * s0).collect();
+        let mut initial_velocity = vec![DVec3::ZERO; design.len()];
+        for (k, &c) in corners.iter().enumerate() {
+            let corner = initial_position[c];
+            // Radial unit vector from the axis to the corner; computed from the corner
+            // position so that the four corners are exact images under 90-degree turns.
+            let radial = DVec3::new(corner.x, corner.y, 0.0).normalize();
+            let tangential = DVec3::Z.cross(radial);
+            let (az_s, az_c) = s.pilots.azimuth[k].to_radians().sin_cos();
+            let (el_s, el_c) = s.pilots.angle[k].to_radians().sin_cos();
+            let horizontal = if s.pilots.azimuth[k] == 0.0 { radial } else { radial * az_c + tangential * az_s };
+            let v = (horizontal * el_s + DVec3::Z * el_c) * s.pilots.speed[k];
+            pilots[k] = kinds.len();
+            kinds.push(NodeKind::Pilot(k));
+            initial_position.push(corner + radial * (s0 * s.net.riser_length));
+            initial_velocity.push(v);
+        }
+        let net_node_count = kinds.len();
+
+        let mut links = LinkSet::default();
+        let th = &s.threads;
+        // Mesh threads and edge lines: grid neighbours.
+        for j in 0..n {
+            for i in 0..n {
+                if i + 1 < n {
+                    let edge = j == 0 || j == n - 1;
+                    let (m, c) = if edge { (&th.edge, ThreadClass::Edge) } else { (&th.mesh, ThreadClass::Mesh) };
+                    links.push(mesh(i, j), mesh(i + 1, j), h, m, c);
+                }
+                if j + 1 < n {
+                    let edge = i == 0 || i == n - 1;
+                    let (m, c) = if edge { (&th.edge, ThreadClass::Edge) } else { (&th.mesh, ThreadClass::Mesh) };
+                    links.push(mesh(i, j), mesh(i, j + 1), h, m, c);
+                }
+            }
+        }
+        // Diagonal lines, split at C for even N.
+        let mut diagonal_segments: Vec<(usize, usize)> = Vec::new();
+        for diag in 0..2 {
+            let node = |k: usize| {
+                if diag == 0 {
+                    mesh(k, k)
+                } else {
+                    mesh(k, n - 1 - k)
+                }
+            };
+            for k in 0..n - 1 {
+                if n % 2 == 0 && k == n / 2 - 1 {
+                    diagonal_segments.push((node(k), centre));
+                    diagonal_segments.push((centre, node(k + 1)));
+                } else {
+                    diagonal_segments.push((node(k), node(k + 1)));
+                }
+            }
+        }
+        for &(a, b) in &diagonal_segments {
+            let l0 = (design[b] - design[a]).length();
+            links.push(a, b, l0, &th.diagonal, ThreadClass::Diagonal);
+        }
+        for k in 0..PILOT_COUNT {
+            links.push(corners[k], pilots[k], s.net.riser_length, &th.riser, ThreadClass::Riser);
+        }
+        // Tether chain, stored at the launcher (the origin).
+        let tether = if s.tether.enabled {
+            let seg = s.tether.segment_length;
+            let count = (s.tether.length / seg).round().max(1.0) as usize;
+            let mut nodes = vec![centre as u32];
+            let mut tlinks = Vec::new();
+            for k in 1..=count {
+                let idx = kinds.len();
+                kinds.push(NodeKind::Tether(k));
+                initial_position.push(DVec3::ZERO);
+                initial_velocity.push(DVec3::ZERO);
+                tlinks.push(links.len() as u32);
+                links.push(nodes[k - 1] as usize, idx, seg, &th.tether, ThreadClass::Tether);
+                nodes.push(idx as u32);
+            }
+            Some(TetherChain { nodes, segment_length: seg, linear_density: th.tether.linear_density(), links: tlinks })
+        } else {
+            None
+        };
+        let node_count = kinds.len();
+
+        // Lumped masses: half of each link's mass to each end, plus the pilot masses.
+        let mut mass = vec![0.0; node_count];
+        for l in 0..links.len() {
+            let m = match links.class[l] {
+                ThreadClass::Mesh => &th.mesh,
+                ThreadClass::Edge => &th.edge,
+                ThreadClass::Diagonal => &th.diagonal,
+                ThreadClass::Riser => &th.riser,
+                ThreadClass::Tether => &th.tether,
+            };
+            let half_mass = 0.5 * m.linear_density() * links.rest_length[l];
+            mass[links.a[l] as usize] += half_mass;
+            mass[links.b[l] as usize] += half_mass;
+        }
+        for k in 0..PILOT_COUNT {
+            mass[pilots[k]] += s.pilots.mass[k];
+        }
+
+        let mut belts = BeltSet::default();
+        if s.belts.enabled {
+            for &(a, b) in &diagonal_segments {
+                let l0 = (design[b] - design[a]).length();
+                let folded = (initial_position[b] - initial_position[a]).length();
+                let l3 = s.belts.l3_fraction * (l0 - folded);
+                belts.a.push(a as u32);
+                belts.b.push(b as u32);
+                belts.folded_length.push(folded);
+                belts.l3.push(l3);
+                belts.l2.push(s.belts.l2_fraction * l3);
+                belts.l1.push(s.belts.l1_fraction * l3);
+            }
+        }
+
+        // Perimeter ring, counter-clockwise seen from +z.
+        let mut perimeter = Vec::with_capacity(4 * (n - 1));
+        for i in 0..n - 1 {
+            perimeter.push(mesh(i, 0) as u32);
+        }
+        for j in 0..n - 1 {
+            perimeter.push(mesh(n - 1, j) as u32);
+        }
+        for i in (1..n).rev() {
+            perimeter.push(mesh(i, n - 1) as u32);
+        }
+        for j in (1..n).rev() {
+            perimeter.push(mesh(0, j) as u32);
+        }
+
+        let (incidence_offsets, incidence) = csr(node_count, &links.a, &links.b);
+        let (belt_incidence_offsets, belt_incidence) = csr(node_count, &belts.a, &belts.b);
+        Ok(Model {
+            nodes_per_edge: n,
+            node_count,
+            kinds,
+            mass,
+            initial_position,
+            initial_velocity,
+            links,
+            belts,
+            belt_params: BeltParams { law: s.belts.law, force: s.belts.force },
+            tether,
+            centre,
+            pilots,
+            perimeter,
+            net_node_count,
+            design_area: s.net.design_area,
+            incidence_offsets,
+            incidence,
+            belt_incidence_offsets,
+            belt_incidence,
+        })
+    }
+
+    /// Index of mesh node `(i, j)`.
+    pub fn mesh_node(&self, i: usize, j: usize) -> usize {
+        j * self.nodes_per_edge + i
+    }
+
+    /// The largest stable step of velocity Verlet for the linearised, fully taut net,
+    /// times `safety`, in seconds.
+    ///
+    /// Rule: the highest angular frequency of the mass-weighted stiffness
+    /// `M^-1/2 K M^-1/2` is bounded by Gershgorin's theorem,
+    /// `omega_max^2 <= max_i sum_(links l at i) k_l (1/m_i + 1/sqrt(m_i m_j))`
+    /// (exact for a uniform chain: `4 k / m`); the damping rate `gamma` of
+    /// `M^-1/2 C M^-1/2` is bounded the same way. A damped oscillator is stable
+    /// under Verlet for `dt <= (2 / omega) (sqrt(1 + zeta^2) - zeta)` with
+    /// `zeta = gamma / (2 omega)`. Fixed nodes (the launcher end) count as infinite
+    /// masses. Belts are far softer than the threads (f / l1 against E A / l0) but
+    /// are included with their elastic stiffness.
+    pub fn stable_step(&self, safety: f64) -> f64 {
+        let mut omega2 = vec![0.0f64; self.node_count];
+        let mut gamma = vec![0.0f64; self.node_count];
+        let mut add = |i: usize, j: usize, k: f64, c: f64, fixed_j: bool| {
+            let mi = self.mass[i];
+            let cross = if fixed_j { 0.0 } else { 1.0 / (mi * self.mass[j]).sqrt() };
+            omega2[i] += k * (1.0 / mi + cross);
+            gamma[i] += c * (1.0 / mi + cross);
+        };
+        let fixed_end = self.tether.as_ref().map(|t| *t.nodes.last().expect("tether has nodes") as usize);
+        for l in 0..self.links.len() {
+            let (a, b) = (self.links.a[l] as usize, self.links.b[l] as usize);
+            let (k, c) = (self.links.stiffness[l], self.links.damping[l]);
+            // Any stored tether node may be the fixed node N at some time: treat the
+            // neighbour of a tether link as possibly fixed (no cross term) or free,
+            // whichever is larger, i.e. keep the cross term.
+            add(a, b, k, c, Some(b) == fixed_end);
+            add(b, a, k, c, Some(a) == fixed_end);
+        }
+        for l in 0..self.belts.len() {
+            let (a, b) = (self.belts.a[l] as usize, self.belts.b[l] as usize);
+            let k = self.belt_params.force / self.belts.l1[l];
+            add(a, b, k, 0.0, false);
+            add(b, a, k, 0.0, false);
+        }
+        let mut dt = f64::INFINITY;
+        for i in 0..self.node_count {
+            if Some(i) == fixed_end || omega2[i] == 0.0 {
+                continue;
+            }
+            let w = omega2[i].sqrt();
+            let z = gamma[i] / (2.0 * w);
+            dt = dt.min(2.0 / w * ((1.0 + z * z).sqrt() - z));
+        }
+        safety * dt
+    }
+
+    /// Number of nodes of the net sheet (mesh nodes and the centre node); they come
+    /// first in the index space.
+    pub fn sheet_node_count(&self) -> usize {
+        self.pilots[0]
+    }
+
+    /// Total mass of all nodes, kg.
+    pub fn total_mass(&self) -> f64 {
+        self.mass.iter().sum()
+    }
+}

@@ -1,0 +1,588 @@
+//! The scenario: every input of a run, as plain serde data.
+//!
+//! [`Scenario::default()`] is the reference scenario of `docs/reference-scenario.md`
+//! (the paper's net with both controls on, the paper's "control added"). Every
+//! quantity of that reference is a field here, never a constant in the code.
+//! Units are SI; angles are in degrees.
+//!
+//! A scenario is changed by dotted key paths with [`Scenario::set`], which is how
+//! scenario files, `--set` overrides and design studies all address a field:
+//!
+//! ```
+//! use netcast_core::Scenario;
+//! let mut s = Scenario::default();
+//! s.set("net.nodes_per_edge", "12").unwrap();
+//! s.set("belts.law", "paper").unwrap();
+//! s.set("pilots.speed.2", "21.5").unwrap(); // one pilot mass only
+//! assert_eq!(s.net.nodes_per_edge, 12);
+//! assert!(s.set("net.no_such_key", "1").is_err());
+//! s.validate().unwrap();
+//! ```
+
+use serde::{Deserialize, Serialize};
+
+/// Number of pilot masses (one per net corner).
+pub const PILOT_COUNT: usize = 4;
+
+/// A complete scenario. `Default` is the reference (both controls on).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct Scenario {
+    /// Simulated flight time, s. Default 5.0; allowed (0, 1e4].
+    pub duration: f64,
+    /// Net geometry and folding.
+    pub net: NetConfig,
+    /// The four pilot masses and their launch.
+    pub pilots: PilotConfig,
+    /// Materials of the five thread classes.
+    pub threads: ThreadsConfig,
+    /// Control 1: fixed-force tear belts on the diagonal segments.
+    pub belts: BeltConfig,
+    /// The connecting tether from the launcher to the net centre.
+    pub tether: TetherConfig,
+    /// Control 2: the friction brake on the tether.
+    pub brake: BrakeConfig,
+    /// Surroundings of the net.
+    pub environment: EnvironmentConfig,
+    /// Thresholds of the reported metrics.
+    pub metrics: MetricsConfig,
+    /// Time integration.
+    pub integrator: IntegratorConfig,
+    /// What the run records.
+    pub output: OutputConfig,
+}
+
+impl Default for Scenario {
+    fn default() -> Self {
+        Scenario {
+            duration: 5.0,
+            net: NetConfig::default(),
+            pilots: PilotConfig::default(),
+            threads: ThreadsConfig::default(),
+            belts: BeltConfig::default(),
+            tether: TetherConfig::default(),
+            brake: BrakeConfig::default(),
+            environment: EnvironmentConfig::default(),
+            metrics: MetricsConfig::default(),
+            integrator: IntegratorConfig::default(),
+            output: OutputConfig::default(),
+        }
+    }
+}
+
+/// Net geometry (paper, Table 1 and section 3.1).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct NetConfig {
+    /// Mesh nodes on each edge line, N (the net has N x N mesh nodes).
+    /// Default 10; allowed 2..=1000. Even N adds a centre node where the diagonals cross.
+    pub nodes_per_edge: usize,
+    /// Design (fully unfolded, flat) area A_d, m^2. Default 200; allowed > 0.
+    pub design_area: f64,
+    /// Fold factor s0: the folded net is the design net scaled by s0.
+    /// Default 0.1; allowed (0, 1).
+    pub fold_factor: f64,
+    /// Natural length of each pilot riser, m. Default 1.0; allowed > 0.
+    pub riser_length: f64,
+}
+
+impl Default for NetConfig {
+    fn default() -> Self {
+        NetConfig { nodes_per_edge: 10, design_area: 200.0, fold_factor: 0.1, riser_length: 1.0 }
+    }
+}
+
+/// The four pilot masses, one value per corner, in corner order
+/// (-x-y, +x-y, +x+y, -x+y), so that studies can disperse each one.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct PilotConfig {
+    /// Mass of each pilot mass, kg. Default 1.0 each; allowed > 0.
+    pub mass: [f64; PILOT_COUNT],
+    /// Launch speed of each pilot mass, m/s. Default 20 each; allowed >= 0.
+    pub speed: [f64; PILOT_COUNT],
+    /// Angle between each launch velocity and the launch axis (+z), degrees.
+    /// Default 45 each; allowed [0, 90].
+    pub angle: [f64; PILOT_COUNT],
+    /// Azimuth of each launch velocity, degrees, measured from the radial direction
+    /// of its own corner (0 = straight outward), positive counter-clockwise about +z.
+    /// Default 0 each; allowed [-180, 180].
+    pub azimuth: [f64; PILOT_COUNT],
+}
+
+impl Default for PilotConfig {
+    fn default() -> Self {
+        PilotConfig {
+            mass: [1.0; PILOT_COUNT],
+            speed: [20.0; PILOT_COUNT],
+            angle: [45.0; PILOT_COUNT],
+            azimuth: [0.0; PILOT_COUNT],
+        }
+    }
+}
+
+/// Material of one thread class (paper, Table 1).
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Material {
+    /// Thread diameter, m. Allowed > 0.
+    pub diameter: f64,
+    /// Density, kg/m^3. Allowed > 0.
+    pub density: f64,
+    /// Young's modulus E, Pa. Allowed > 0.
+    pub youngs_modulus: f64,
+    /// Damping ratio zeta of eq. 5, dimensionless. Default 0.1; allowed [0, 10].
+    pub damping_ratio: f64,
+}
+
+impl Material {
+    /// The thick 3 mm rope of edge lines, diagonals, risers and tether.
+    pub const THICK: Material = Material { diameter: 3e-3, density: 1288.9, youngs_modulus: 2e10, damping_ratio: 0.1 };
+    /// The thin 1 mm mesh thread.
+    pub const THIN: Material = Material { diameter: 1e-3, density: 632.3, youngs_modulus: 2e10, damping_ratio: 0.1 };
+
+    /// Cross-section area A = pi d^2 / 4, m^2.
+    pub fn area(&self) -> f64 {
+        std::f64::consts::PI * self.diameter * self.diameter / 4.0
+    }
+    /// Linear density rho A, kg/m.
+    pub fn linear_density(&self) -> f64 {
+        self.density * self.area()
+    }
+    /// Axial stiffness E A, N.
+    pub fn axial_stiffness(&self) -> f64 {
+        self.youngs_modulus * self.area()
+    }
+}
+
+/// Materials of the five thread classes.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct ThreadsConfig {
+    /// Inner mesh threads. Default 1 mm, 632.3 kg/m^3, 2e10 Pa, zeta 0.1.
+    pub mesh: Material,
+    /// Edge lines (the perimeter). Default 3 mm, 1288.9 kg/m^3, 2e10 Pa, zeta 0.1.
+    pub edge: Material,
+    /// Diagonal lines. Default as `edge`.
+    pub diagonal: Material,
+    /// Pilot risers. Default as `edge`.
+    pub riser: Material,
+    /// Connecting tether. Default as `edge`.
+    pub tether: Material,
+}
+
+impl Default for ThreadsConfig {
+    fn default() -> Self {
+        ThreadsConfig {
+            mesh: Material::THIN,
+            edge: Material::THICK,
+            diagonal: Material::THICK,
+            riser: Material::THICK,
+            tether: Material::THICK,
+        }
+    }
+}
+
+/// Force law of the tear belts.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum BeltLaw {
+    /// Elastic-plastic with history (default): elastic to f, tears at f past the
+    /// largest earlier elongation, unloads elastically, softens from l2 to l3, breaks.
+    ElasticPlastic,
+    /// The paper's eq. 10 with its typo corrected (falls from f at l2 to 0 at l3).
+    Paper,
+}
+
+/// Control 1: a fixed-force tear belt in parallel with every diagonal segment.
+/// The belt lengths are fractions so that they follow the geometry: for a belt on a
+/// diagonal segment of natural length l0, `l3 = l3_fraction * (1 - s0) * l0`,
+/// `l2 = l2_fraction * l3`, `l1 = l1_fraction * l3`.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct BeltConfig {
+    /// Whether belts are fitted. Default true.
+    pub enabled: bool,
+    /// Force law. Default `"elastic-plastic"`; allowed `"elastic-plastic"`, `"paper"`.
+    pub law: BeltLaw,
+    /// Tearing force f, N. Default 10 (Table 2); allowed > 0.
+    pub force: f64,
+    /// l3 as a fraction of the segment's unfolding travel (1 - s0) l0. Default 1.0; allowed > 0.
+    pub l3_fraction: f64,
+    /// l2 / l3. Default 0.9; allowed (l1_fraction, 1].
+    pub l2_fraction: f64,
+    /// l1 / l3. Default 0.1 (paper); allowed (0, l2_fraction).
+    pub l1_fraction: f64,
+}
+
+impl Default for BeltConfig {
+    fn default() -> Self {
+        BeltConfig {
+            enabled: true,
+            law: BeltLaw::ElasticPlastic,
+            force: 10.0,
+            l3_fraction: 1.0,
+            l2_fraction: 0.9,
+            l1_fraction: 0.1,
+        }
+    }
+}
+
+/// The connecting tether, stored in the release mechanism as a chain of nodes.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct TetherConfig {
+    /// Whether the net is tethered to the launcher. Default true.
+    pub enabled: bool,
+    /// Natural length of each stored segment, m. Default 0.5; allowed > 0.
+    pub segment_length: f64,
+    /// Total tether length, m; its far end stays fixed to the launcher.
+    /// Default 60; allowed >= segment_length (rounded to whole segments).
+    pub length: f64,
+}
+
+impl Default for TetherConfig {
+    fn default() -> Self {
+        TetherConfig { enabled: true, segment_length: 0.5, length: 60.0 }
+    }
+}
+
+/// Control 2: friction brake on the tether node leaving the mechanism (eq. 11).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct BrakeConfig {
+    /// Brake force f_b, N. Default 2 (Table 2); allowed >= 0 (0 = free payout).
+    pub force: f64,
+    /// Lower end of the area window, as a fraction of A_d. Default 0.2; allowed [0, area_max).
+    pub area_min: f64,
+    /// Upper end of the area window, as a fraction of A_d. Default 0.6; allowed (area_min, 10].
+    pub area_max: f64,
+}
+
+impl Default for BrakeConfig {
+    fn default() -> Self {
+        BrakeConfig { force: 2.0, area_min: 0.2, area_max: 0.6 }
+    }
+}
+
+/// Which environment acts on the net.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum EnvironmentKind {
+    /// Free space: no gravity, no air (default).
+    Vacuum,
+}
+
+/// Surroundings of the net.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct EnvironmentConfig {
+    /// Environment kind. Default `"vacuum"`; allowed `"vacuum"`.
+    pub kind: EnvironmentKind,
+}
+
+impl Default for EnvironmentConfig {
+    fn default() -> Self {
+        EnvironmentConfig { kind: EnvironmentKind::Vacuum }
+    }
+}
+
+/// Thresholds of the reported metrics (section 3.2).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct MetricsConfig {
+    /// Spread-area fraction of A_d at and above which the net works effectively.
+    /// Default 0.8; allowed (0, 1].
+    pub effective_fraction: f64,
+    /// Spread-area fraction whose first up-crossing opens the "first opening".
+    /// Default 0.5; allowed (0, 1].
+    pub opening_fraction: f64,
+}
+
+impl Default for MetricsConfig {
+    fn default() -> Self {
+        MetricsConfig { effective_fraction: 0.8, opening_fraction: 0.5 }
+    }
+}
+
+/// Time-stepping scheme.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum IntegratorKind {
+    /// Velocity Verlet, symplectic, second order, one force evaluation a step (default).
+    Verlet,
+    /// Classical fourth-order Runge-Kutta, four force evaluations a step (cross-check).
+    Rk4,
+}
+
+/// Time integration.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct IntegratorConfig {
+    /// Scheme. Default `"verlet"`; allowed `"verlet"`, `"rk4"`.
+    pub kind: IntegratorKind,
+    /// Time step, s. Default 0 = automatic (see [`crate::model::Model::stable_step`]);
+    /// allowed >= 0.
+    pub dt: f64,
+    /// Safety factor on the automatic step's stability bound. Default 0.08, chosen by
+    /// measurement so that the reference energy budget closes within 1e-3 (see
+    /// docs/validation.md); allowed (0, 1].
+    pub safety: f64,
+    /// Abort when the energy budget's closure error exceeds this fraction of the
+    /// initial energy. Default 0.05; allowed > 0.
+    pub max_energy_error: f64,
+}
+
+impl Default for IntegratorConfig {
+    fn default() -> Self {
+        IntegratorConfig { kind: IntegratorKind::Verlet, dt: 0.0, safety: 0.08, max_energy_error: 0.05 }
+    }
+}
+
+/// What the run records.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct OutputConfig {
+    /// Interval between time-series rows (and output frames), s. Default 0.01; allowed > 0.
+    pub interval: f64,
+    /// Number of equal intervals between net snapshots (snapshots = this + 1,
+    /// from t = 0 to the end). Default 12; allowed 1..=1000.
+    pub snapshots: usize,
+}
+
+impl Default for OutputConfig {
+    fn default() -> Self {
+        OutputConfig { interval: 0.01, snapshots: 12 }
+    }
+}
+
+/// Why a scenario was refused.
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
+pub enum ScenarioError {
+    /// A value lies outside its allowed range.
+    #[error("`{key}` = {value}: allowed {allowed}")]
+    OutOfRange {
+        /// Dotted key path of the field.
+        key: String,
+        /// The refused value, as written.
+        value: String,
+        /// The allowed range, in words.
+        allowed: String,
+    },
+    /// A dotted key path names no field.
+    #[error("unknown key `{key}`{hint}")]
+    UnknownKey {
+        /// The dotted key path.
+        key: String,
+        /// A hint with the keys allowed at that level.
+        hint: String,
+    },
+    /// A value has the wrong type for its field.
+    #[error("`{key}`: {message}")]
+    WrongType {
+        /// Dotted key path of the field.
+        key: String,
+        /// What was expected.
+        message: String,
+    },
+}
+
+impl ScenarioError {
+    /// The dotted key path the error is about.
+    pub fn key(&self) -> &str {
+        match self {
+            ScenarioError::OutOfRange { key, .. }
+            | ScenarioError::UnknownKey { key, .. }
+            | ScenarioError::WrongType { key, .. } => key,
+        }
+    }
+}
+
+fn range_err(key: &str, value: impl ToString, allowed: &str) -> ScenarioError {
+    ScenarioError::OutOfRange { key: key.into(), value: value.to_string(), allowed: allowed.into() }
+}
+
+/// A finite number strictly above zero.
+fn positive(key: &str, v: f64) -> Result<(), ScenarioError> {
+    if v.is_finite() && v > 0.0 {
+        Ok(())
+    } else {
+        Err(range_err(key, v, "a finite number > 0"))
+    }
+}
+
+/// A finite number in [lo, hi].
+fn within(key: &str, v: f64, lo: f64, hi: f64) -> Result<(), ScenarioError> {
+    if v.is_finite() && v >= lo && v <= hi {
+        Ok(())
+    } else {
+        Err(range_err(key, v, &format!("a finite number in [{lo}, {hi}]")))
+    }
+}
+
+impl Scenario {
+    /// The paper's "no control added" case: no belts and a free (unbraked) tether.
+    pub fn no_control() -> Self {
+        let mut s = Scenario::default();
+        s.belts.enabled = false;
+        s.brake.force = 0.0;
+        s
+    }
+
+    /// Checks every field against its allowed range; the error names the key.
+    pub fn validate(&self) -> Result<(), ScenarioError> {
+        let d = self.duration;
+        if !(d.is_finite() && d > 0.0 && d <= 1e4) {
+            return Err(range_err("duration", d, "a finite number in (0, 10000]"));
+        }
+        let n = self.net.nodes_per_edge;
+        if !(2..=1000).contains(&n) {
+            return Err(range_err("net.nodes_per_edge", n, "an integer in 2..=1000"));
+        }
+        positive("net.design_area", self.net.design_area)?;
+        let s0 = self.net.fold_factor;
+        if !(s0.is_finite() && s0 > 0.0 && s0 < 1.0) {
+            return Err(range_err("net.fold_factor", s0, "a finite number in (0, 1)"));
+        }
+        positive("net.riser_length", self.net.riser_length)?;
+        for i in 0..PILOT_COUNT {
+            positive(&format!("pilots.mass.{i}"), self.pilots.mass[i])?;
+            within(&format!("pilots.speed.{i}"), self.pilots.speed[i], 0.0, 1e4)?;
+            within(&format!("pilots.angle.{i}"), self.pilots.angle[i], 0.0, 90.0)?;
+            within(&format!("pilots.azimuth.{i}"), self.pilots.azimuth[i], -180.0, 180.0)?;
+        }
+        for (class, m) in [
+            ("mesh", &self.threads.mesh),
+            ("edge", &self.threads.edge),
+            ("diagonal", &self.threads.diagonal),
+            ("riser", &self.threads.riser),
+            ("tether", &self.threads.tether),
+        ] {
+            positive(&format!("threads.{class}.diameter"), m.diameter)?;
+            positive(&format!("threads.{class}.density"), m.density)?;
+            positive(&format!("threads.{class}.youngs_modulus"), m.youngs_modulus)?;
+            within(&format!("threads.{class}.damping_ratio"), m.damping_ratio, 0.0, 10.0)?;
+        }
+        let b = &self.belts;
+        positive("belts.force", b.force)?;
+        positive("belts.l3_fraction", b.l3_fraction)?;
+        within("belts.l2_fraction", b.l2_fraction, 0.0, 1.0)?;
+        positive("belts.l1_fraction", b.l1_fraction)?;
+        if b.l1_fraction >= b.l2_fraction {
+            return Err(range_err(
+                "belts.l1_fraction",
+                b.l1_fraction,
+                &format!("below belts.l2_fraction = {} (l1 < l2 <= l3)", b.l2_fraction),
+            ));
+        }
+        positive("tether.segment_length", self.tether.segment_length)?;
+        positive("tether.length", self.tether.length)?;
+        if self.tether.length < self.tether.segment_length {
+            return Err(range_err(
+                "tether.length",
+                self.tether.length,
+                &format!("at least tether.segment_length = {}", self.tether.segment_length),
+            ));
+        }
+        if self.tether.length / self.tether.segment_length > 1e6 {
+            return Err(range_err("tether.length", self.tether.length, "at most 1e6 segments"));
+        }
+        within("brake.force", self.brake.force, 0.0, 1e6)?;
+        within("brake.area_min", self.brake.area_min, 0.0, 10.0)?;
+        within("brake.area_max", self.brake.area_max, 0.0, 10.0)?;
+        if self.brake.area_min >= self.brake.area_max {
+            return Err(range_err(
+                "brake.area_min",
+                self.brake.area_min,
+                &format!("below brake.area_max = {}", self.brake.area_max),
+            ));
+        }
+        let m = &self.metrics;
+        if !(m.effective_fraction.is_finite() && m.effective_fraction > 0.0 && m.effective_fraction <= 1.0) {
+            return Err(range_err("metrics.effective_fraction", m.effective_fraction, "a finite number in (0, 1]"));
+        }
+        if !(m.opening_fraction.is_finite() && m.opening_fraction > 0.0 && m.opening_fraction <= 1.0) {
+            return Err(range_err("metrics.opening_fraction", m.opening_fraction, "a finite number in (0, 1]"));
+        }
+        let i = &self.integrator;
+        within("integrator.dt", i.dt, 0.0, 1.0)?;
+        if !(i.safety.is_finite() && i.safety > 0.0 && i.safety <= 1.0) {
+            return Err(range_err("integrator.safety", i.safety, "a finite number in (0, 1]"));
+        }
+        positive("integrator.max_energy_error", i.max_energy_error)?;
+        positive("output.interval", self.output.interval)?;
+        if !(1..=1000).contains(&self.output.snapshots) {
+            return Err(range_err("output.snapshots", self.output.snapshots, "an integer in 1..=1000"));
+        }
+        Ok(())
+    }
+
+    /// Sets one field by its dotted key path. Array elements are addressed by index
+    /// (`pilots.speed.2`). The value is read as a TOML value (`12`, `0.5`, `true`,
+    /// `"paper"`, `[1, 2, 3, 4]`); a bare word that is not TOML is taken as a string,
+    /// so `belts.law=paper` works. Ranges are not checked here: call [`Scenario::validate`].
+    pub fn set(&mut self, path: &str, value: &str) -> Result<(), ScenarioError> {
+        let parsed: toml::Value = parse_value(value);
+        let mut root = toml::Value::try_from(&*self).expect("a scenario always serialises");
+        let keys: Vec<&str> = path.split('.').collect();
+        if keys.iter().any(|k| k.is_empty()) {
+            return Err(ScenarioError::UnknownKey { key: path.into(), hint: String::new() });
+        }
+        let mut slot = &mut root;
+        for (depth, k) in keys.iter().enumerate() {
+            let here = keys[..depth].join(".");
+            slot = match slot {
+                toml::Value::Table(t) => {
+                    if !t.contains_key(*k) {
+                        let names: Vec<&str> = t.keys().map(|s| s.as_str()).collect();
+                        let at = if here.is_empty() { String::from("the top level") } else { format!("`{here}`") };
+                        return Err(ScenarioError::UnknownKey {
+                            key: path.into(),
+                            hint: format!(" (keys at {at}: {})", names.join(", ")),
+                        });
+                    }
+                    t.get_mut(*k).expect("checked above")
+                }
+                toml::Value::Array(a) => {
+                    let len = a.len();
+                    match k.parse::<usize>() {
+                        Ok(ix) if ix < len => &mut a[ix],
+                        _ => {
+                            return Err(ScenarioError::UnknownKey {
+                                key: path.into(),
+                                hint: format!(" (`{here}` is a list: index 0..{len})"),
+                            })
+                        }
+                    }
+                }
+                _ => {
+                    return Err(ScenarioError::UnknownKey {
+                        key: path.into(),
+                        hint: format!(" (`{here}` is a value, not a table)"),
+                    })
+                }
+            };
+        }
+        // Integers are accepted where a float is expected.
+        *slot = match (&*slot, parsed) {
+            (toml::Value::Float(_), toml::Value::Integer(i)) => toml::Value::Float(i as f64),
+            (_, p) => p,
+        };
+        match root.try_into::<Scenario>() {
+            Ok(s) => {
+                *self = s;
+                Ok(())
+            }
+            Err(e) => Err(ScenarioError::WrongType { key: path.into(), message: e.message().to_string() }),
+        }
+    }
+}
+
+/// Reads a `--set` value as TOML, or as a bare string when it is not TOML.
+fn parse_value(value: &str) -> toml::Value {
+    let doc = format!("v = {value}");
+    match doc.parse::<toml::Table>() {
+        Ok(mut t) => t.remove("v").expect("the key was written above"),
+        Err(_) => toml::Value::String(value.to_string()),
+    }
+}
