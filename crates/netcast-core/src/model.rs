@@ -69,6 +69,8 @@ pub enum NodeKind {
     Pilot(usize),
     /// Tether node `t_k` (k >= 1; `t_0` is the net centre).
     Tether(usize),
+    /// Point mass `k` of a free-form model ([`Model::from_parts`]).
+    Point(usize),
 }
 
 impl std::fmt::Display for NodeKind {
@@ -78,6 +80,7 @@ impl std::fmt::Display for NodeKind {
             NodeKind::Centre => write!(f, "centre node C"),
             NodeKind::Pilot(k) => write!(f, "pilot mass {k}"),
             NodeKind::Tether(k) => write!(f, "tether node t{k}"),
+            NodeKind::Point(k) => write!(f, "point mass {k}"),
         }
     }
 }
@@ -108,13 +111,20 @@ impl LinkSet {
     pub fn is_empty(&self) -> bool {
         self.a.is_empty()
     }
-    fn push(&mut self, a: usize, b: usize, l0: f64, m: &Material, class: ThreadClass) {
+    /// Adds a link of material `m` and natural length `l0` (m) between nodes `a` and `b`.
+    pub fn push(&mut self, a: usize, b: usize, l0: f64, m: &Material, class: ThreadClass) {
         let area = m.area();
+        self.push_spring(a, b, l0, m.youngs_modulus * area / l0, 2.0 * m.damping_ratio * area * (m.density * m.youngs_modulus).sqrt(), class);
+    }
+
+    /// Adds a link with natural length `l0` (m), stiffness `k` (N/m) and damping
+    /// coefficient `c` (N s/m).
+    pub fn push_spring(&mut self, a: usize, b: usize, l0: f64, k: f64, c: f64, class: ThreadClass) {
         self.a.push(a as u32);
         self.b.push(b as u32);
         self.rest_length.push(l0);
-        self.stiffness.push(m.youngs_modulus * area / l0);
-        self.damping.push(2.0 * m.damping_ratio * area * (m.density * m.youngs_modulus).sqrt());
+        self.stiffness.push(k);
+        self.damping.push(c);
         self.class.push(class);
     }
 }
@@ -196,6 +206,8 @@ pub struct Model {
     pub centre: usize,
     /// Indices of the pilot masses.
     pub pilots: [usize; PILOT_COUNT],
+    /// Number of sheet nodes (mesh nodes and C); they come first.
+    pub sheet_nodes: usize,
     /// Perimeter mesh nodes in counter-clockwise order (for the spread area).
     pub perimeter: Vec<u32>,
     /// Nodes whose mean position is the net's centre of mass: mesh, C and pilots.
@@ -410,6 +422,7 @@ impl Model {
             tether,
             centre,
             pilots,
+            sheet_nodes: pilots[0],
             perimeter,
             net_node_count,
             design_area: s.net.design_area,
@@ -418,6 +431,38 @@ impl Model {
             belt_incidence_offsets,
             belt_incidence,
         })
+    }
+
+    /// A free-form lumped-mass system of point masses (kg) joined by `links`: no
+    /// net sheet, belts, tether or pilots. For analytic tests and custom structures;
+    /// its spread area is zero and every node counts in the centre of mass.
+    pub fn from_parts(mass: Vec<f64>, position: Vec<DVec3>, velocity: Vec<DVec3>, links: LinkSet) -> Model {
+        let node_count = mass.len();
+        assert!(position.len() == node_count && velocity.len() == node_count, "one position and velocity per mass");
+        let (incidence_offsets, incidence) = csr(node_count, &links.a, &links.b);
+        let (belt_incidence_offsets, belt_incidence) = csr(node_count, &[], &[]);
+        Model {
+            nodes_per_edge: 0,
+            node_count,
+            kinds: (0..node_count).map(NodeKind::Point).collect(),
+            mass,
+            initial_position: position,
+            initial_velocity: velocity,
+            links,
+            belts: BeltSet::default(),
+            belt_params: BeltParams { law: BeltLaw::ElasticPlastic, force: 0.0 },
+            tether: None,
+            centre: 0,
+            pilots: [0; PILOT_COUNT],
+            sheet_nodes: 0,
+            perimeter: Vec::new(),
+            net_node_count: node_count,
+            design_area: 1.0,
+            incidence_offsets,
+            incidence,
+            belt_incidence_offsets,
+            belt_incidence,
+        }
     }
 
     /// Index of mesh node `(i, j)`.
@@ -477,7 +522,7 @@ impl Model {
     /// Number of nodes of the net sheet (mesh nodes and the centre node); they come
     /// first in the index space.
     pub fn sheet_node_count(&self) -> usize {
-        self.pilots[0]
+        self.sheet_nodes
     }
 
     /// Total mass of all nodes, kg.

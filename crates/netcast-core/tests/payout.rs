@@ -1,0 +1,103 @@
+//! The tether: payout node by node, paid-out mass, the brake window and the
+//! fully paid-out tether holding the net back.
+
+use netcast_core::sim::{Frame, Observer};
+use netcast_core::{Scenario, Simulation};
+
+#[test]
+fn node_is_released_exactly_when_distance_passes_l0() {
+    let mut s = Scenario::no_control();
+    s.duration = 1.2;
+    let mut sim = Simulation::new(&s).unwrap();
+    let l0 = s.tether.segment_length;
+    let mut released = 0;
+    while !sim.is_finished() {
+        let before = sim.state().payout.released;
+        let t = sim.model().tether.clone().unwrap();
+        let len_before = sim.evaluation().links[t.links[before] as usize].length;
+        sim.step().unwrap();
+        let after = sim.state().payout.released;
+        if after > before {
+            assert_eq!(after, before + 1, "one node per step at this speed");
+            let len = sim.evaluation().links[t.links[before] as usize].length;
+            assert!(len_before <= l0 && len > l0, "released at {len} m (was {len_before} m)");
+            released += 1;
+        } else {
+            let len = sim.evaluation().links[t.links[before] as usize].length;
+            assert!(len <= l0, "segment at {len} m > l0 but not released");
+        }
+        // The paid-out mass equals the paid-out length times the linear density.
+        let paid: f64 = t.nodes[1..=after].iter().map(|&n| sim.model().mass[n as usize]).sum();
+        let expected = sim.state().released_length(sim.model()) * t.linear_density;
+        assert!((paid - expected).abs() <= 1e-12 * expected.max(1.0));
+        // Stored nodes stay at the launcher.
+        for &n in &t.nodes[after + 1..] {
+            assert_eq!(sim.state().position[n as usize], glam::DVec3::ZERO);
+        }
+    }
+    assert!(released > 5, "the tether paid out {released} nodes");
+}
+
+/// Checks at every output row that the brake acts only while paying out and in the
+/// area window.
+struct BrakeWindow {
+    window: (f64, f64),
+    acted: usize,
+}
+impl Observer for BrakeWindow {
+    fn frame(&mut self, f: &Frame<'_>) {
+        let (m, n) = f.state.payout_nodes(f.model).unwrap();
+        let r = f.state.position[m] - f.state.position[n];
+        let paying_out = r.dot(f.state.velocity[m]) > 0.0;
+        let frac = f.evaluation.spread_area / f.model.design_area;
+        let inside = frac >= self.window.0 && frac <= self.window.1;
+        match f.evaluation.brake {
+            Some((node, force)) => {
+                assert_eq!(node, m, "the brake acts on M_N");
+                assert!(inside && paying_out, "brake at area fraction {frac} while paying out = {paying_out}");
+                assert!((force.length() - 2.0).abs() < 1e-12);
+                assert!(force.dot(r) < 0.0, "the brake pulls back toward the launcher");
+                self.acted += 1;
+            }
+            None => assert!(!(inside && paying_out && r.length() > 0.0), "no brake at fraction {frac}"),
+        }
+    }
+}
+
+#[test]
+fn brake_acts_only_while_paying_out_inside_area_window() {
+    let mut s = Scenario::default();
+    s.belts.enabled = false;
+    s.duration = 2.0;
+    let mut w = BrakeWindow { window: (s.brake.area_min, s.brake.area_max), acted: 0 };
+    let out = Simulation::new(&s).unwrap().run_with(&mut w).unwrap();
+    assert!(w.acted > 5);
+    assert!(out.summary.energy.brake_j > 0.0);
+    // A window the net never reaches: no brake work at all.
+    s.brake.area_min = 5.0;
+    s.brake.area_max = 6.0;
+    let out = Simulation::new(&s).unwrap().run().unwrap();
+    assert_eq!(out.summary.energy.brake_j, 0.0);
+}
+
+#[test]
+fn fully_paid_out_tether_holds_the_net_back() {
+    let mut s = Scenario::no_control();
+    s.tether.length = 5.0;
+    s.duration = 2.0;
+    let out = Simulation::new(&s).unwrap().run().unwrap();
+    let free = {
+        let mut f = s.clone();
+        f.tether.enabled = false;
+        Simulation::new(&f).unwrap().run().unwrap()
+    };
+    // Without the tether the net flies on at a constant speed; held by 5 m of
+    // tether, its centre of mass stays within reach of the launcher.
+    let z_free = free.summary.final_com.position.z;
+    let z = out.summary.final_com.position.z;
+    assert!(z_free > 15.0, "free net at {z_free} m");
+    let reach = s.tether.length + 10.0 + s.net.riser_length + 1.0; // tether + corner distance + riser
+    assert!(out.series.rows.iter().all(|r| r.com.position.length() < reach), "tethered net beyond reach");
+    assert_eq!(out.summary.released_length_m, 4.5, "all but the anchored node released");
+    assert!(z < 0.5 * z_free);
+}

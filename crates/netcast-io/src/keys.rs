@@ -1,0 +1,212 @@
+//! The key-docs table: every scenario key with its unit, allowed range and meaning,
+//! and the writers built on it (the commented TOML of `netcast scenario` and the
+//! Markdown reference in `docs/scenarios.md`).
+//!
+//! The units and ranges are those of the doc comments in `netcast_core::scenario`;
+//! a test checks that every key of the serialised default scenario has an entry
+//! here and that every entry names a key, so the table cannot drift.
+
+use netcast_core::Scenario;
+use std::fmt::Write;
+
+/// Documentation of one scenario key.
+#[derive(Clone, Copy, Debug)]
+pub struct KeyDoc {
+    /// Dotted key path (an array key covers its four elements, `pilots.mass.0` ...).
+    pub key: &'static str,
+    /// SI unit, or `-` when dimensionless.
+    pub unit: &'static str,
+    /// Allowed values, in words.
+    pub allowed: &'static str,
+    /// What the key means.
+    pub doc: &'static str,
+}
+
+/// Every key of a scenario, in file order.
+pub const KEYS: &[KeyDoc] = &[
+    KeyDoc { key: "duration", unit: "s", allowed: "(0, 10000]", doc: "Simulated flight time." },
+    KeyDoc { key: "net.nodes_per_edge", unit: "-", allowed: "integer 2..=1000", doc: "Mesh nodes on each edge line, N (N x N mesh nodes); even N adds a centre node where the diagonals cross." },
+    KeyDoc { key: "net.design_area", unit: "m^2", allowed: "> 0", doc: "Design (fully unfolded, flat) area A_d." },
+    KeyDoc { key: "net.fold_factor", unit: "-", allowed: "(0, 1)", doc: "Fold factor s0: the folded net is the design net scaled by s0." },
+    KeyDoc { key: "net.riser_length", unit: "m", allowed: "> 0", doc: "Natural length of each pilot riser." },
+    KeyDoc { key: "pilots.mass", unit: "kg", allowed: "> 0 each", doc: "Mass of each pilot mass, in corner order (-x-y, +x-y, +x+y, -x+y)." },
+    KeyDoc { key: "pilots.speed", unit: "m/s", allowed: "[0, 10000] each", doc: "Launch speed of each pilot mass." },
+    KeyDoc { key: "pilots.angle", unit: "deg", allowed: "[0, 90] each", doc: "Angle between each launch velocity and the launch axis (+z)." },
+    KeyDoc { key: "pilots.azimuth", unit: "deg", allowed: "[-180, 180] each", doc: "Azimuth of each launch velocity from its corner's radial direction, counter-clockwise about +z." },
+    KeyDoc { key: "threads.mesh.diameter", unit: "m", allowed: "> 0", doc: "Inner mesh threads (thin). Thread diameter." },
+    KeyDoc { key: "threads.mesh.density", unit: "kg/m^3", allowed: "> 0", doc: "Inner mesh threads (thin). Material density." },
+    KeyDoc { key: "threads.mesh.youngs_modulus", unit: "Pa", allowed: "> 0", doc: "Inner mesh threads (thin). Young's modulus E." },
+    KeyDoc { key: "threads.mesh.damping_ratio", unit: "-", allowed: "[0, 10]", doc: "Inner mesh threads (thin). Damping ratio zeta of eq. 5." },
+    KeyDoc { key: "threads.edge.diameter", unit: "m", allowed: "> 0", doc: "Edge lines (the perimeter). Thread diameter." },
+    KeyDoc { key: "threads.edge.density", unit: "kg/m^3", allowed: "> 0", doc: "Edge lines (the perimeter). Material density." },
+    KeyDoc { key: "threads.edge.youngs_modulus", unit: "Pa", allowed: "> 0", doc: "Edge lines (the perimeter). Young's modulus E." },
+    KeyDoc { key: "threads.edge.damping_ratio", unit: "-", allowed: "[0, 10]", doc: "Edge lines (the perimeter). Damping ratio zeta of eq. 5." },
+    KeyDoc { key: "threads.diagonal.diameter", unit: "m", allowed: "> 0", doc: "Diagonal lines. Thread diameter." },
+    KeyDoc { key: "threads.diagonal.density", unit: "kg/m^3", allowed: "> 0", doc: "Diagonal lines. Material density." },
+    KeyDoc { key: "threads.diagonal.youngs_modulus", unit: "Pa", allowed: "> 0", doc: "Diagonal lines. Young's modulus E." },
+    KeyDoc { key: "threads.diagonal.damping_ratio", unit: "-", allowed: "[0, 10]", doc: "Diagonal lines. Damping ratio zeta of eq. 5." },
+    KeyDoc { key: "threads.riser.diameter", unit: "m", allowed: "> 0", doc: "Pilot risers. Thread diameter." },
+    KeyDoc { key: "threads.riser.density", unit: "kg/m^3", allowed: "> 0", doc: "Pilot risers. Material density." },
+    KeyDoc { key: "threads.riser.youngs_modulus", unit: "Pa", allowed: "> 0", doc: "Pilot risers. Young's modulus E." },
+    KeyDoc { key: "threads.riser.damping_ratio", unit: "-", allowed: "[0, 10]", doc: "Pilot risers. Damping ratio zeta of eq. 5." },
+    KeyDoc { key: "threads.tether.diameter", unit: "m", allowed: "> 0", doc: "Connecting tether. Thread diameter." },
+    KeyDoc { key: "threads.tether.density", unit: "kg/m^3", allowed: "> 0", doc: "Connecting tether. Material density." },
+    KeyDoc { key: "threads.tether.youngs_modulus", unit: "Pa", allowed: "> 0", doc: "Connecting tether. Young's modulus E." },
+    KeyDoc { key: "threads.tether.damping_ratio", unit: "-", allowed: "[0, 10]", doc: "Connecting tether. Damping ratio zeta of eq. 5." },
+    KeyDoc { key: "belts.enabled", unit: "-", allowed: "true, false", doc: "Whether tear belts are fitted on the diagonal segments (control 1)." },
+    KeyDoc { key: "belts.law", unit: "-", allowed: "\"elastic-plastic\", \"paper\"", doc: "Tear-belt force law: elastic-plastic with history, or the paper's eq. 10 (typo corrected)." },
+    KeyDoc { key: "belts.force", unit: "N", allowed: "> 0", doc: "Tearing force f." },
+    KeyDoc { key: "belts.l3_fraction", unit: "-", allowed: "> 0", doc: "l3 as a fraction of the segment's unfolding travel (1 - s0) l0." },
+    KeyDoc { key: "belts.l2_fraction", unit: "-", allowed: "(l1_fraction, 1]", doc: "l2 / l3: where the force starts to fall." },
+    KeyDoc { key: "belts.l1_fraction", unit: "-", allowed: "(0, l2_fraction)", doc: "l1 / l3: end of the elastic branch." },
+    KeyDoc { key: "tether.enabled", unit: "-", allowed: "true, false", doc: "Whether the net is tethered to the launcher." },
+    KeyDoc { key: "tether.segment_length", unit: "m", allowed: "> 0", doc: "Natural length of each stored tether segment." },
+    KeyDoc { key: "tether.length", unit: "m", allowed: ">= segment_length, at most 1e6 segments", doc: "Total tether length (rounded to whole segments); its far end stays fixed to the launcher." },
+    KeyDoc { key: "brake.force", unit: "N", allowed: "[0, 1e6]", doc: "Brake force f_b on the tether node leaving the mechanism (control 2); 0 = free payout." },
+    KeyDoc { key: "brake.area_min", unit: "-", allowed: "[0, area_max)", doc: "Lower end of the brake's area window, as a fraction of A_d." },
+    KeyDoc { key: "brake.area_max", unit: "-", allowed: "(area_min, 10]", doc: "Upper end of the brake's area window, as a fraction of A_d." },
+    KeyDoc { key: "environment.kind", unit: "-", allowed: "\"vacuum\"", doc: "Environment acting on the net (free space: no gravity, no air)." },
+    KeyDoc { key: "metrics.effective_fraction", unit: "-", allowed: "(0, 1]", doc: "Spread-area fraction of A_d at and above which the net works effectively." },
+    KeyDoc { key: "metrics.opening_fraction", unit: "-", allowed: "(0, 1]", doc: "Spread-area fraction whose first up-crossing opens the first opening." },
+    KeyDoc { key: "integrator.kind", unit: "-", allowed: "\"verlet\", \"rk4\"", doc: "Time-stepping scheme: velocity Verlet or classical RK4 (cross-check)." },
+    KeyDoc { key: "integrator.dt", unit: "s", allowed: "[0, 1]", doc: "Time step; 0 = automatic (stability bound times safety, shrunk to divide output.interval)." },
+    KeyDoc { key: "integrator.safety", unit: "-", allowed: "(0, 1]", doc: "Safety factor on the automatic step's stability bound." },
+    KeyDoc { key: "integrator.max_energy_error", unit: "-", allowed: "> 0", doc: "Abort when the energy budget's closure error exceeds this fraction of the initial energy." },
+    KeyDoc { key: "output.interval", unit: "s", allowed: "> 0", doc: "Interval between time-series rows and output frames." },
+    KeyDoc { key: "output.snapshots", unit: "-", allowed: "integer 1..=1000", doc: "Number of equal intervals between net snapshots (snapshots = this + 1)." },
+];
+
+/// The documentation of a key (an array element `pilots.mass.2` finds `pilots.mass`).
+pub fn doc_of(key: &str) -> Option<&'static KeyDoc> {
+    KEYS.iter().find(|d| d.key == key).or_else(|| {
+        let (parent, last) = key.rsplit_once('.')?;
+        last.parse::<usize>().ok()?;
+        KEYS.iter().find(|d| d.key == parent)
+    })
+}
+
+/// The value at a dotted path of a serialised scenario.
+pub fn lookup<'a>(root: &'a toml::Value, key: &str) -> Option<&'a toml::Value> {
+    key.split('.').try_fold(root, |v, k| match v {
+        toml::Value::Table(t) => t.get(k),
+        toml::Value::Array(a) => a.get(k.parse::<usize>().ok()?),
+        _ => None,
+    })
+}
+
+/// A scenario as a TOML value tree.
+pub fn to_value(scenario: &Scenario) -> toml::Value {
+    toml::Value::try_from(scenario).expect("a scenario always serialises")
+}
+
+/// Every leaf key of a serialised scenario, dotted (arrays are leaves).
+pub fn leaf_keys(value: &toml::Value) -> Vec<String> {
+    fn walk(prefix: &str, v: &toml::Value, out: &mut Vec<String>) {
+        match v {
+            toml::Value::Table(t) => {
+                for (k, v) in t {
+                    let path = if prefix.is_empty() { k.clone() } else { format!("{prefix}.{k}") };
+                    walk(&path, v, out);
+                }
+            }
+            _ => out.push(prefix.to_string()),
+        }
+    }
+    let mut out = Vec::new();
+    walk("", value, &mut out);
+    out
+}
+
+fn parent(key: &str) -> &str {
+    key.rsplit_once('.').map_or("", |(p, _)| p)
+}
+
+/// `scenario` as commented TOML: each key with its meaning, unit, default and
+/// allowed range. Reading it back gives `scenario` again.
+pub fn commented_toml(scenario: &Scenario) -> String {
+    let value = to_value(scenario);
+    let defaults = to_value(&Scenario::default());
+    let mut out = String::new();
+    let _ = writeln!(out, "# netcast scenario (netcast {}).", netcast_core::VERSION);
+    let _ = writeln!(out, "# Units are SI, angles in degrees. A key left out takes its default.");
+    let _ = writeln!(out, "# Any key can be overridden on the command line: --set net.nodes_per_edge=20");
+    let mut section = "";
+    for d in KEYS {
+        let p = parent(d.key);
+        if p != section {
+            let _ = writeln!(out, "\n[{p}]");
+            section = p;
+        }
+        let name = &d.key[p.len() + usize::from(!p.is_empty())..];
+        let v = lookup(&value, d.key).expect("every documented key exists");
+        let def = lookup(&defaults, d.key).expect("every documented key exists");
+        let _ = writeln!(out, "\n# {}", d.doc);
+        let _ = writeln!(out, "# unit: {}; default: {def}; allowed: {}", d.unit, d.allowed);
+        let _ = writeln!(out, "{name} = {v}");
+    }
+    out
+}
+
+/// The scenario reference of `docs/scenarios.md`, in Markdown.
+pub fn markdown_reference() -> String {
+    let defaults = to_value(&Scenario::default());
+    let mut out = String::from(
+        "# Scenario reference\n\n\
+         <!-- Generated from netcast-io's key table (crates/netcast-io/src/keys.rs); \
+         run `NETCAST_BLESS=1 cargo test -p netcast-io` to refresh. -->\n\n\
+         A scenario is a TOML file; every key is optional and takes the reference default \
+         below when left out. `netcast scenario` writes this same list as a commented file to \
+         start from, and `--set key=value` overrides any key on the command line (array \
+         elements by index: `--set pilots.speed.2=21.5`). Unknown keys, wrong types, \
+         non-finite numbers and values outside the allowed range are errors that name the \
+         file, line, column and key.\n\n\
+         The shipped examples are in `scenarios/`: `paper.toml` (the reference, both \
+         controls on), `net-30x30.toml` (a finer 30 x 30 mesh) and `strong-brake.toml` \
+         (a 5 N brake over a wider window).\n\n\
+         | key | unit | default | allowed | meaning |\n| --- | --- | --- | --- | --- |\n",
+    );
+    for d in KEYS {
+        let def = lookup(&defaults, d.key).expect("every documented key exists");
+        let allowed = d.allowed.replace('|', "\\|");
+        let _ = writeln!(out, "| `{}` | {} | `{def}` | {allowed} | {} |", d.key, d.unit, d.doc);
+    }
+    out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn every_key_is_documented_and_every_entry_is_a_key() {
+        let keys = leaf_keys(&to_value(&Scenario::default()));
+        for k in &keys {
+            assert!(KEYS.iter().any(|d| d.key == k), "key `{k}` has no entry in KEYS");
+        }
+        for d in KEYS {
+            assert!(keys.iter().any(|k| k == d.key), "KEYS entry `{}` is not a scenario key", d.key);
+        }
+        assert_eq!(keys.len(), KEYS.len());
+    }
+
+    #[test]
+    fn commented_toml_reads_back() {
+        let mut s = Scenario::default();
+        s.set("net.nodes_per_edge", "13").unwrap();
+        s.set("belts.law", "paper").unwrap();
+        let text = commented_toml(&s);
+        let back: Scenario = toml::from_str(&text).unwrap();
+        assert_eq!(back, s);
+    }
+
+    #[test]
+    fn docs_scenarios_md_is_current() {
+        let path = concat!(env!("CARGO_MANIFEST_DIR"), "/../../docs/scenarios.md");
+        let want = markdown_reference();
+        if std::env::var_os("NETCAST_BLESS").is_some() {
+            std::fs::write(path, &want).unwrap();
+        }
+        let have = std::fs::read_to_string(path).unwrap_or_default();
+        assert!(have == want, "docs/scenarios.md is stale: run NETCAST_BLESS=1 cargo test -p netcast-io");
+    }
+}

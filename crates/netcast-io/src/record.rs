@@ -1,0 +1,150 @@
+//! The observer of a run: it writes one ParaView frame per output row as the run
+//! goes, keeps the net snapshots and the animation frames in memory, and reports
+//! progress.
+
+use crate::error::{Error, Result};
+use crate::writers::{write_vtp, PvdEntry};
+use glam::DVec3;
+use netcast_core::model::NodeKind;
+use netcast_core::sim::Frame;
+use netcast_core::{Model, Observer, ThreadClass};
+use std::path::{Path, PathBuf};
+
+/// Animation frames kept at most (rows are subsampled evenly to fit).
+pub const MAX_ANIMATION_FRAMES: usize = 100;
+
+/// The fixed topology of a model, enough to draw and write the net.
+#[derive(Clone, Debug, Default)]
+pub struct Topology {
+    /// Links as (first node, second node, class).
+    pub links: Vec<(usize, usize, ThreadClass)>,
+    /// Tear belts as (first node, second node).
+    pub belts: Vec<(usize, usize)>,
+    /// What each node is.
+    pub kinds: Vec<NodeKind>,
+    /// Nodes of the net and the pilot masses: indices below this are always out.
+    pub net_and_pilots: usize,
+    /// Tether chain t_0 = C, t_1, ..., t_K.
+    pub tether: Vec<usize>,
+    /// Design area, m^2.
+    pub design_area: f64,
+}
+
+impl Topology {
+    /// The topology of a model.
+    pub fn of(model: &Model) -> Topology {
+        let l = &model.links;
+        Topology {
+            links: (0..l.len()).map(|i| (l.a[i] as usize, l.b[i] as usize, l.class[i])).collect(),
+            belts: (0..model.belts.len()).map(|k| (model.belts.a[k] as usize, model.belts.b[k] as usize)).collect(),
+            kinds: model.kinds.clone(),
+            net_and_pilots: model.pilots[3] + 1,
+            tether: model.tether.as_ref().map_or_else(Vec::new, |t| t.nodes.iter().map(|&n| n as usize).collect()),
+            design_area: model.design_area,
+        }
+    }
+
+    /// For each node, whether it is out of the mechanism when `released` tether
+    /// nodes are out: net, pilots, t_1..t_r and the node N at the exit (t_(r+1)).
+    /// Stored nodes further in are left out.
+    pub fn visible(&self, released: usize) -> Vec<bool> {
+        let mut v = vec![false; self.kinds.len()];
+        v[..self.net_and_pilots].iter_mut().for_each(|b| *b = true);
+        for &n in self.tether.iter().skip(1).take(released + 1) {
+            v[n] = true;
+        }
+        v
+    }
+}
+
+/// Node positions at one time.
+#[derive(Clone, Debug)]
+pub struct Snapshot {
+    /// Time, s.
+    pub t_s: f64,
+    /// Snapshot index (0 = launch).
+    pub index: usize,
+    /// Tether nodes released.
+    pub released: usize,
+    /// Every node's position, m.
+    pub position: Vec<DVec3>,
+}
+
+/// Watches a run: ParaView frames, snapshots, animation frames and progress.
+pub struct Recorder<'a> {
+    dir: PathBuf,
+    every: usize,
+    row: usize,
+    progress: &'a (dyn Fn(f64) + Sync),
+    /// The model's topology (set at the first frame).
+    pub topology: Topology,
+    /// Snapshots, in time order.
+    pub snapshots: Vec<Snapshot>,
+    /// Animation frames, in time order.
+    pub animation: Vec<Snapshot>,
+    /// Collection entries of the ParaView frames written.
+    pub pvd: Vec<PvdEntry>,
+    error: Option<Error>,
+}
+
+impl<'a> Recorder<'a> {
+    /// A recorder writing ParaView frames under `dir/vtk`, for a run of `rows` output rows.
+    pub fn new(dir: &Path, rows: usize, progress: &'a (dyn Fn(f64) + Sync)) -> Result<Recorder<'a>> {
+        let vtk = dir.join("vtk");
+        std::fs::create_dir_all(&vtk).map_err(|e| Error::write(&vtk, e))?;
+        Ok(Recorder {
+            dir: dir.to_path_buf(),
+            every: rows.div_ceil(MAX_ANIMATION_FRAMES).max(1),
+            row: 0,
+            progress,
+            topology: Topology::default(),
+            snapshots: Vec::new(),
+            animation: Vec::new(),
+            pvd: Vec::new(),
+            error: None,
+        })
+    }
+
+    /// The first write error met during the run, if any.
+    pub fn finish(self) -> Result<Recorder<'a>> {
+        match self.error {
+            Some(e) => Err(e),
+            None => Ok(self),
+        }
+    }
+}
+
+impl Observer for Recorder<'_> {
+    fn frame(&mut self, f: &Frame<'_>) {
+        if self.topology.kinds.is_empty() {
+            self.topology = Topology::of(f.model);
+        }
+        let snap = |index| Snapshot {
+            t_s: f.state.time,
+            index,
+            released: f.state.payout.released,
+            position: f.state.position.clone(),
+        };
+        if let Some(k) = f.snapshot {
+            self.snapshots.push(snap(k));
+        }
+        if f.row.is_some() {
+            if self.row % self.every == 0 {
+                self.animation.push(snap(self.row));
+            }
+            let file = format!("vtk/frame_{:05}.vtp", self.row);
+            if self.error.is_none() {
+                let path = self.dir.join(&file);
+                let tensions: Vec<f64> = f.evaluation.links.iter().map(|s| s.tension).collect();
+                if let Err(e) =
+                    write_vtp(&path, &self.topology, &f.state.position, &tensions, &f.evaluation.belt_force, f.state.payout.released)
+                {
+                    self.error = Some(e);
+                }
+            }
+            self.pvd.push(PvdEntry { t_s: f.state.time, file });
+            self.row += 1;
+        }
+        (self.progress)(f.progress);
+    }
+}

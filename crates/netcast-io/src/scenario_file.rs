@@ -1,0 +1,188 @@
+//! Loading a scenario: a TOML file (or the embedded reference), then `--set`
+//! overrides, then validation. Every refusal names the file, line and column (when
+//! the key is in the file), the key, what was expected and the allowed range.
+
+use crate::error::{Error, Location, Result};
+use crate::keys::doc_of;
+use netcast_core::scenario::ScenarioError;
+use netcast_core::Scenario;
+use std::path::{Path, PathBuf};
+use toml_edit::{ImDocument, Item};
+
+/// The reference scenario file, `scenarios/paper.toml`, embedded in the program.
+pub const REFERENCE_TOML: &str = include_str!("../../../scenarios/paper.toml");
+
+/// A scenario with the text it came from, to point at keys in error messages.
+#[derive(Clone, Debug)]
+pub struct ScenarioFile {
+    /// Where it came from (a path, or `<embedded paper.toml>`).
+    pub path: PathBuf,
+    /// The file's text.
+    pub text: String,
+    /// The scenario it holds, with overrides applied once [`ScenarioFile::apply`] ran.
+    pub scenario: Scenario,
+}
+
+impl ScenarioFile {
+    /// Reads and parses a scenario file; `None` reads the embedded reference.
+    pub fn read(path: Option<&Path>) -> Result<ScenarioFile> {
+        let (path, text) = match path {
+            Some(p) => {
+                let text = std::fs::read_to_string(p).map_err(|source| Error::Read { path: p.to_path_buf(), source })?;
+                (p.to_path_buf(), text)
+            }
+            None => (PathBuf::from("<embedded paper.toml>"), REFERENCE_TOML.to_string()),
+        };
+        let scenario = toml::from_str::<Scenario>(&text).map_err(|e| {
+            let at = e.span().map_or(0, |s| s.start);
+            let key = key_at(&text, at);
+            let mut message = e.message().trim_end().to_string();
+            if let Some(d) = key.as_deref().and_then(doc_of) {
+                message.push_str(&format!(" (unit {}; allowed {})", d.unit, d.allowed));
+            }
+            Error::Syntax { path: path.clone(), location: Location::of(&text, at), key, message }
+        })?;
+        Ok(ScenarioFile { path, text, scenario })
+    }
+
+    /// Applies `--set key=value` overrides in order.
+    pub fn apply(&mut self, sets: &[String]) -> Result<()> {
+        for arg in sets {
+            let (key, value) = split_set(arg)?;
+            self.scenario.set(key, value).map_err(|e| Error::Invalid {
+                origin: format!("--set {arg}"),
+                key: e.key().to_string(),
+                message: with_range(&e),
+            })?;
+        }
+        Ok(())
+    }
+
+    /// Validates the scenario; an error points at the key in the file, or at the
+    /// `--set` that gave it its value.
+    pub fn validate(&self, sets: &[String]) -> Result<()> {
+        self.scenario.validate().map_err(|e| {
+            let key = e.key().to_string();
+            let set = sets.iter().rev().find(|a| split_set(a).is_ok_and(|(k, _)| k == key));
+            let origin = match (set, locate(&self.text, &key)) {
+                (Some(a), _) => format!("--set {a}"),
+                (None, Some(at)) => format!("{}:{}", self.path.display(), Location::of(&self.text, at)),
+                (None, None) => format!("{} (key `{key}` not in the file: its default)", self.path.display()),
+            };
+            Error::Invalid { origin, key, message: with_range(&e) }
+        })
+    }
+}
+
+/// Reads a scenario (`None`: the reference), applies the overrides and validates it.
+pub fn load(path: Option<&Path>, sets: &[String]) -> Result<Scenario> {
+    let mut file = ScenarioFile::read(path)?;
+    file.apply(sets)?;
+    file.validate(sets)?;
+    Ok(file.scenario)
+}
+
+/// Applies overrides to a scenario built in code and validates it.
+pub fn with_overrides(scenario: Scenario, sets: &[String]) -> Result<Scenario> {
+    let mut file = ScenarioFile { path: PathBuf::from("<scenario>"), text: String::new(), scenario };
+    file.apply(sets)?;
+    file.validate(sets)?;
+    Ok(file.scenario)
+}
+
+fn split_set(arg: &str) -> Result<(&str, &str)> {
+    match arg.split_once('=') {
+        Some((k, v)) if !k.trim().is_empty() => Ok((k.trim(), v.trim())),
+        _ => Err(Error::SetSyntax(arg.to_string())),
+    }
+}
+
+/// The core's message, with the key's unit and allowed range where the core's
+/// message lacks them.
+fn with_range(e: &ScenarioError) -> String {
+    match (e, doc_of(e.key())) {
+        (ScenarioError::WrongType { .. }, Some(d)) => format!("{e} (unit {}; allowed {})", d.unit, d.allowed),
+        (ScenarioError::OutOfRange { .. }, Some(d)) if d.unit != "-" => format!("{e} (unit {})", d.unit),
+        _ => e.to_string(),
+    }
+}
+
+fn contains(span: Option<std::ops::Range<usize>>, at: usize) -> bool {
+    span.is_some_and(|s| s.start <= at && at < s.end.max(s.start + 1))
+}
+
+/// The dotted key whose key or value holds byte offset `at` (None if the text is not TOML).
+fn key_at(text: &str, at: usize) -> Option<String> {
+    fn walk(item: &Item, at: usize, path: &mut Vec<String>) -> bool {
+        if let Some(t) = item.as_table_like() {
+            for (name, _) in t.iter() {
+                let (key, child) = t.get_key_value(name).expect("iterated key exists");
+                path.push(name.to_string());
+                if walk(child, at, path) || contains(key.span(), at) || contains(child.span(), at) {
+                    return true;
+                }
+                path.pop();
+            }
+        } else if let Some(a) = item.as_array() {
+            for (i, v) in a.iter().enumerate() {
+                if contains(v.span(), at) {
+                    path.push(i.to_string());
+                    return true;
+                }
+            }
+        }
+        false
+    }
+    let doc = ImDocument::parse(text).ok()?;
+    let mut path = Vec::new();
+    walk(doc.as_item(), at, &mut path).then(|| path.join("."))
+}
+
+/// The byte offset of a dotted key's value in the text (or of its key).
+fn locate(text: &str, key: &str) -> Option<usize> {
+    let doc = ImDocument::parse(text).ok()?;
+    let mut item = doc.as_item();
+    let mut at = None;
+    for k in key.split('.') {
+        if let Some(t) = item.as_table_like() {
+            let (kk, child) = t.get_key_value(k)?;
+            at = kk.span().map(|s| s.start).or(at);
+            item = child;
+        } else if let Some(v) = item.as_array().and_then(|a| a.get(k.parse().ok()?)) {
+            return v.span().map(|s| s.start).or(at);
+        } else {
+            return at;
+        }
+    }
+    item.span().map(|s| s.start).or(at)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn embedded_reference_is_the_default() {
+        assert_eq!(ScenarioFile::read(None).unwrap().scenario, Scenario::default());
+    }
+
+    #[test]
+    fn out_of_range_points_at_the_value() {
+        let text = "duration = 1.0\n[pilots]\nmass = [1.0, 1.0, -2.0, 1.0]\n";
+        let file = ScenarioFile { path: "x.toml".into(), text: text.into(), scenario: toml::from_str(text).unwrap() };
+        let msg = file.validate(&[]).unwrap_err().to_string();
+        assert!(msg.starts_with("x.toml:3:20: `pilots.mass.2`"), "{msg}");
+    }
+
+    #[test]
+    fn wrong_type_names_key_and_place() {
+        let dir = tempfile::tempdir().unwrap();
+        let p = dir.path().join("s.toml");
+        std::fs::write(&p, "[net]\nfold_factor = \"big\"\n").unwrap();
+        let msg = ScenarioFile::read(Some(&p)).unwrap_err().to_string();
+        assert!(msg.contains(":2:15: key `net.fold_factor`"), "{msg}");
+        std::fs::write(&p, "[net]\nfoo = 1\n").unwrap();
+        let msg = ScenarioFile::read(Some(&p)).unwrap_err().to_string();
+        assert!(msg.contains(":2:1: key `net.foo`") && msg.contains("unknown field"), "{msg}");
+    }
+}
