@@ -1,12 +1,25 @@
+use glam::DVec3;
+use netcast_core::sim::{Frame, Observer};
 use netcast_core::{Scenario, Simulation};
+struct P(Vec<(f64, f64)>);
+impl Observer for P {
+    fn frame(&mut self, f: &Frame<'_>) {
+        if let Some(r) = f.row {
+            let c = f.model.pilots.map(|p| f.state.position[p]);
+            let turn = |v: DVec3| DVec3::new(-v.y, v.x, v.z);
+            let w = (0..4).map(|k| (turn(c[k]) - c[(k + 1) % 4]).length() / c[k].length()).fold(0.0, f64::max);
+            self.0.push((r.t_s, w));
+        }
+    }
+}
 fn main() {
-    let mut s = Scenario::no_control();
-    s.duration = 2.0; s.output.interval = 0.002;
-    for div in [1.0, 2.0, 4.0] {
-        let mut r = s.clone(); r.integrator.dt = 8.319e-6 / div;
-        let out = Simulation::new(&r).unwrap().run().unwrap();
-        println!("dt {:e} spells {:?}", r.integrator.dt, out.summary.spells.iter().map(|s| (s.start_s, s.end_s)).collect::<Vec<_>>());
-        let rows: Vec<String> = out.series.rows.iter().filter(|r| r.t_s > 0.6 && r.t_s < 1.2).step_by(5).map(|r| format!("{:.0}", r.spread_area_m2)).collect();
-        println!("{}", rows.join(" "));
+    let s = Scenario::default();
+    let mut p = P(vec![]);
+    let base = Simulation::new(&s).unwrap().run_with(&mut p).unwrap().summary;
+    for (t, w) in p.0.iter().step_by(25) { println!("t {t:.2} asym {w:.2e}"); }
+    for eps in [1e-12, 1e-9, 1e-6] {
+        let mut q = s.clone(); q.pilots.speed[0] *= 1.0 + eps;
+        let m = Simulation::new(&q).unwrap().run().unwrap().summary;
+        println!("eps {eps:e}: peak {:.3} at {:.4}, t_eff {:.4} (base {:.4}), d_eff {:.3}", m.peak_area_m2, m.peak_time_s, m.effective_time_s, base.effective_time_s, m.effective_distance_m);
     }
 }

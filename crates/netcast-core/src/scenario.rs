@@ -271,19 +271,86 @@ impl Default for BrakeConfig {
 pub enum EnvironmentKind {
     /// Free space: no gravity, no air (default).
     Vacuum,
+    /// A ground test: uniform gravity and air drag on the threads and pilot masses.
+    Ground,
+    /// Orbital relative motion: Clohessy-Wiltshire (Hill) equations about the
+    /// launcher on a circular orbit.
+    Orbit,
 }
 
-/// Surroundings of the net.
+/// The local orbital axis along which the launch axis (+z) points, in orbit.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum LaunchAxis {
+    /// Along the orbital velocity (default); netcast +y is then radial (up).
+    AlongTrack,
+    /// Radially outward, away from the Earth; netcast +x is then along-track.
+    Radial,
+    /// Along the orbit normal; netcast +x is then radial, +y along-track.
+    CrossTrack,
+}
+
+/// Surroundings of the net (see `docs/environments.md`). The keys of one kind are
+/// unused by the others (the ground keys in vacuum and orbit, the orbit keys in
+/// vacuum and on the ground), but every key is range-checked whatever the kind.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct EnvironmentConfig {
-    /// Environment kind. Default `"vacuum"`; allowed `"vacuum"`.
+    /// Environment kind. Default `"vacuum"`; allowed `"vacuum"`, `"ground"`, `"orbit"`.
     pub kind: EnvironmentKind,
+    /// Ground: magnitude of gravity, m/s^2. Default 9.81; allowed [0, 1000].
+    pub gravity: f64,
+    /// Ground: direction of gravity (normalised), in netcast's frame. Default
+    /// [0, -1, 0] (the launch axis +z is horizontal); allowed any finite non-zero vector.
+    pub gravity_direction: [f64; 3],
+    /// Ground: air density rho, kg/m^3. Default 1.225 (sea level, 15 C); allowed
+    /// [0, 1000] (0 = no drag).
+    pub air_density: f64,
+    /// Ground: cross-flow drag coefficient of a thread as a cylinder, on the
+    /// projected area d l. Default 1.2; allowed [0, 100].
+    pub thread_drag_coefficient: f64,
+    /// Ground: tangential (skin-friction) drag coefficient of a thread, on its
+    /// wetted area pi d l. Default 0.01 (turbulent skin friction is 0.003-0.01 at
+    /// the Reynolds numbers of a thread; the larger value is kept); allowed [0, 100].
+    pub tangential_drag_coefficient: f64,
+    /// Ground: diameter of each pilot mass as a sphere, m. Default 0.06 (a 1 kg
+    /// steel or brass ball); allowed [0, 10] (0 = no pilot drag).
+    pub pilot_diameter: f64,
+    /// Ground: drag coefficient of a pilot mass as a sphere. Default 0.47; allowed [0, 100].
+    pub pilot_drag_coefficient: f64,
+    /// Ground: wind velocity in netcast's frame, m/s. Default [0, 0, 0]; allowed
+    /// each component in [-1000, 1000].
+    pub wind: [f64; 3],
+    /// Orbit: altitude h of the circular orbit, m. Default 800e3; allowed [0, 1e9].
+    pub altitude: f64,
+    /// Orbit: radius R of the Earth, m. Default 6.378137e6 (equatorial, WGS 84);
+    /// allowed (0, 1e9].
+    pub earth_radius: f64,
+    /// Orbit: gravitational parameter mu of the Earth, m^3/s^2. Default
+    /// 3.986004418e14; allowed (0, 1e20].
+    pub earth_mu: f64,
+    /// Orbit: the local axis along which the launch axis (+z) points. Default
+    /// `"along-track"`; allowed `"along-track"`, `"radial"`, `"cross-track"`.
+    pub launch_axis: LaunchAxis,
 }
 
 impl Default for EnvironmentConfig {
     fn default() -> Self {
-        EnvironmentConfig { kind: EnvironmentKind::Vacuum }
+        EnvironmentConfig {
+            kind: EnvironmentKind::Vacuum,
+            gravity: 9.81,
+            gravity_direction: [0.0, -1.0, 0.0],
+            air_density: 1.225,
+            thread_drag_coefficient: 1.2,
+            tangential_drag_coefficient: 0.01,
+            pilot_diameter: 0.06,
+            pilot_drag_coefficient: 0.47,
+            wind: [0.0; 3],
+            altitude: 800e3,
+            earth_radius: 6.378137e6,
+            earth_mu: 3.986004418e14,
+            launch_axis: LaunchAxis::AlongTrack,
+        }
     }
 }
 
@@ -496,6 +563,26 @@ impl Scenario {
                 self.brake.area_min,
                 &format!("below brake.area_max = {}", self.brake.area_max),
             ));
+        }
+        let e = &self.environment;
+        within("environment.gravity", e.gravity, 0.0, 1000.0)?;
+        let g = e.gravity_direction;
+        if !(g.iter().all(|c| c.is_finite()) && g.iter().any(|&c| c != 0.0)) {
+            return Err(range_err("environment.gravity_direction", format!("{g:?}"), "a finite non-zero vector"));
+        }
+        within("environment.air_density", e.air_density, 0.0, 1000.0)?;
+        within("environment.thread_drag_coefficient", e.thread_drag_coefficient, 0.0, 100.0)?;
+        within("environment.tangential_drag_coefficient", e.tangential_drag_coefficient, 0.0, 100.0)?;
+        within("environment.pilot_diameter", e.pilot_diameter, 0.0, 10.0)?;
+        within("environment.pilot_drag_coefficient", e.pilot_drag_coefficient, 0.0, 100.0)?;
+        for (k, &w) in e.wind.iter().enumerate() {
+            within(&format!("environment.wind.{k}"), w, -1000.0, 1000.0)?;
+        }
+        within("environment.altitude", e.altitude, 0.0, 1e9)?;
+        for (key, v, hi) in [("environment.earth_radius", e.earth_radius, 1e9), ("environment.earth_mu", e.earth_mu, 1e20)] {
+            if !(v.is_finite() && v > 0.0 && v <= hi) {
+                return Err(range_err(key, v, &format!("a finite number in (0, {hi:e}]")));
+            }
         }
         let m = &self.metrics;
         if !(m.effective_fraction.is_finite() && m.effective_fraction > 0.0 && m.effective_fraction <= 1.0) {

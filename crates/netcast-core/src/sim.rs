@@ -269,6 +269,8 @@ impl Simulation {
         };
         let environment: Box<dyn Environment> = match scenario.environment.kind {
             EnvironmentKind::Vacuum => Box::new(Vacuum),
+            EnvironmentKind::Ground => Box::new(crate::forces::environment::Ground::from_scenario(scenario, &model)),
+            EnvironmentKind::Orbit => Box::new(crate::forces::environment::Orbit::from_config(&scenario.environment)),
         };
         let stepper: Box<dyn TimeStepper> = match scenario.integrator.kind {
             IntegratorKind::Verlet => Box::new(VelocityVerlet::default()),

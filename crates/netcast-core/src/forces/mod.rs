@@ -160,7 +160,7 @@ pub fn evaluate(
     } else {
         out.environment_force.clear();
         out.environment_force.resize(model.node_count, DVec3::ZERO);
-        environment.add_forces(time, position, velocity, &model.mass, &mut out.environment_force);
+        environment.add_forces(model, time, position, velocity, &mut out.environment_force);
         for (f, fe) in out.force.iter_mut().zip(&out.environment_force) {
             *f += *fe;
         }
