@@ -1,1 +1,265 @@
-fn main() {}
+//! `netcast`: reproduce the paper and fly your own tether nets from the command line.
+//!
+//! A thin layer over `netcast-io`: it parses the arguments (clap), sets up the
+//! thread pool and the progress bars, runs the cases (in parallel where there are
+//! several), and turns every failure into one message and a non-zero exit.
+
+use clap::{Args, Parser, Subcommand};
+use indicatif::{MultiProgress, ProgressBar, ProgressDrawTarget, ProgressStyle};
+use netcast_core::Scenario;
+use netcast_io::{case, figures, keys, report, scenario_file, CaseResult, Error, Staging};
+use rayon::prelude::*;
+use std::io::IsTerminal;
+use std::path::{Path, PathBuf};
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::Arc;
+use std::time::{Duration, Instant};
+
+/// Simulate the deployment of a space tether net with tear belts and a tether brake.
+#[derive(Parser)]
+#[command(name = "netcast", version, propagate_version = true)]
+struct Cli {
+    /// Print nothing but errors (no table, no progress bar).
+    #[arg(long, short, global = true)]
+    quiet: bool,
+    /// Worker threads of the pool that runs the cases in parallel and splits the force
+    /// passes of large nets (default: one per core). Results do not depend on it.
+    #[arg(long, global = true, value_name = "N", value_parser = clap::value_parser!(u16).range(1..))]
+    threads: Option<u16>,
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Subcommand)]
+enum Command {
+    /// Run the reference scenario in four cases (no-control, belts, brake, both) and compare them.
+    Paper(PaperArgs),
+    /// Run one scenario (the reference when no file is given).
+    Run(RunArgs),
+    /// Run several scenarios and set them side by side.
+    Compare(CompareArgs),
+    /// Write the full default scenario as commented TOML, to start from.
+    Scenario(ScenarioArgs),
+    /// Validate a scenario file without running it.
+    Check(CheckArgs),
+}
+
+#[derive(Args)]
+struct Overrides {
+    /// Override a scenario key by its dotted path, e.g. --set net.nodes_per_edge=20 (repeatable).
+    #[arg(long = "set", value_name = "KEY=VALUE")]
+    set: Vec<String>,
+}
+
+#[derive(Args)]
+struct PaperArgs {
+    /// Output folder (replaced at the end of a successful run).
+    #[arg(long, value_name = "DIR", default_value = "out/paper")]
+    out: PathBuf,
+    #[command(flatten)]
+    overrides: Overrides,
+}
+
+#[derive(Args)]
+struct RunArgs {
+    /// Scenario file (TOML); keys left out take the reference defaults.
+    scenario: Option<PathBuf>,
+    /// Output folder [default: out/<scenario file name>, or out/reference].
+    #[arg(long, value_name = "DIR")]
+    out: Option<PathBuf>,
+    #[command(flatten)]
+    overrides: Overrides,
+}
+
+#[derive(Args)]
+struct CompareArgs {
+    /// Scenario files (TOML), one case each, named after the file.
+    #[arg(required = true, num_args = 1..)]
+    scenarios: Vec<PathBuf>,
+    /// Output folder.
+    #[arg(long, value_name = "DIR", default_value = "out/compare")]
+    out: PathBuf,
+    /// Overrides applied to every scenario.
+    #[command(flatten)]
+    overrides: Overrides,
+}
+
+#[derive(Args)]
+struct ScenarioArgs {
+    /// File to write (default: standard output).
+    #[arg(long, value_name = "FILE")]
+    out: Option<PathBuf>,
+}
+
+#[derive(Args)]
+struct CheckArgs {
+    /// Scenario file (TOML).
+    scenario: PathBuf,
+    #[command(flatten)]
+    overrides: Overrides,
+}
+
+/// Progress bars, drawn only once a run has lasted a second, and only on a terminal.
+struct Progress {
+    multi: MultiProgress,
+    start: Instant,
+    enabled: bool,
+    shown: Arc<AtomicBool>,
+}
+
+impl Progress {
+    fn new(quiet: bool) -> Progress {
+        Progress {
+            multi: MultiProgress::with_draw_target(ProgressDrawTarget::hidden()),
+            start: Instant::now(),
+            enabled: !quiet && std::io::stderr().is_terminal(),
+            shown: Arc::new(AtomicBool::new(false)),
+        }
+    }
+
+    /// A bar for one case and the callback that moves it.
+    fn bar(&self, name: &str) -> (ProgressBar, impl Fn(f64) + Sync) {
+        let bar = self.multi.add(ProgressBar::new(1000));
+        bar.set_style(
+            ProgressStyle::with_template("{prefix:>12} [{bar:40}] {percent:>3}% {elapsed_precise} (eta {eta})")
+                .expect("the template is valid")
+                .progress_chars("=> "),
+        );
+        bar.set_prefix(name.to_string());
+        let (b, multi, shown, start, enabled) =
+            (bar.clone(), self.multi.clone(), self.shown.clone(), self.start, self.enabled);
+        let tick = move |fraction: f64| {
+            b.set_position((fraction * 1000.0) as u64);
+            if enabled && start.elapsed() > Duration::from_secs(1) && !shown.swap(true, Ordering::Relaxed) {
+                multi.set_draw_target(ProgressDrawTarget::stderr());
+            }
+        };
+        (bar, tick)
+    }
+}
+
+fn main() {
+    let cli = Cli::parse();
+    if let Err(e) = run(cli) {
+        eprintln!("error: {e}");
+        std::process::exit(1);
+    }
+}
+
+fn run(cli: Cli) -> Result<(), Error> {
+    if let Some(n) = cli.threads {
+        rayon::ThreadPoolBuilder::new()
+            .num_threads(n as usize)
+            .build_global()
+            .expect("the global pool is built once, before any parallel work");
+    }
+    let quiet = cli.quiet;
+    match cli.command {
+        Command::Paper(a) => {
+            let base = scenario_file::load(None, &a.overrides.set)?;
+            let cases = case::paper_cases(&base);
+            let title = "netcast paper: the reference net without and with control";
+            run_cases(&a.out, title, cases, quiet)
+        }
+        Command::Run(a) => {
+            let scenario = scenario_file::load(a.scenario.as_deref(), &a.overrides.set)?;
+            let name = a.scenario.as_deref().map_or_else(|| "reference".to_string(), stem);
+            let out = a.out.unwrap_or_else(|| Path::new("out").join(&name));
+            let staging = Staging::new(&out)?;
+            let progress = Progress::new(quiet);
+            let (bar, tick) = progress.bar(&name);
+            let result = case::run_case(&name, &scenario, staging.path(), &tick)?;
+            bar.finish_and_clear();
+            let cases = [result];
+            report::write(staging.path(), &format!("netcast run: {name}"), &cases, false)?;
+            finish(staging, &cases, quiet)
+        }
+        Command::Compare(a) => {
+            let mut cases: Vec<(String, Scenario)> = Vec::new();
+            for path in &a.scenarios {
+                let scenario = scenario_file::load(Some(path), &a.overrides.set)?;
+                let base = stem(path);
+                let mut name = base.clone();
+                let mut k = 2;
+                while cases.iter().any(|(n, _)| *n == name) {
+                    name = format!("{base}-{k}");
+                    k += 1;
+                }
+                cases.push((name, scenario));
+            }
+            let names: Vec<&str> = cases.iter().map(|(n, _)| n.as_str()).collect();
+            let title = format!("netcast compare: {}", names.join(", "));
+            run_cases(&a.out, &title, cases, quiet)
+        }
+        Command::Scenario(a) => {
+            let text = keys::commented_toml(&Scenario::default());
+            match a.out {
+                Some(path) => {
+                    if path.is_dir() {
+                        return Err(Error::write(&path, "the output path is a folder, not a file"));
+                    }
+                    std::fs::write(&path, text).map_err(|e| Error::write(&path, e))?;
+                    if !quiet {
+                        println!("wrote {}", path.display());
+                    }
+                }
+                None => print!("{text}"),
+            }
+            Ok(())
+        }
+        Command::Check(a) => {
+            let s = scenario_file::load(Some(&a.scenario), &a.overrides.set)?;
+            netcast_core::Model::build(&s).map_err(|e| Error::Invalid {
+                origin: a.scenario.display().to_string(),
+                key: e.key().to_string(),
+                message: e.to_string(),
+            })?;
+            if !quiet {
+                println!(
+                    "{}: valid ({} x {} net, {} s, belts {}, brake {} N)",
+                    a.scenario.display(),
+                    s.net.nodes_per_edge,
+                    s.net.nodes_per_edge,
+                    s.duration,
+                    if s.belts.enabled { "on" } else { "off" },
+                    s.brake.force
+                );
+            }
+            Ok(())
+        }
+    }
+}
+
+/// Runs several cases in parallel, each into its own sub-folder, then writes the
+/// comparison figures and the report at the top.
+fn run_cases(out: &Path, title: &str, cases: Vec<(String, Scenario)>, quiet: bool) -> Result<(), Error> {
+    let staging = Staging::new(out)?;
+    let progress = Progress::new(quiet);
+    let bars: Vec<_> = cases.iter().map(|(name, _)| progress.bar(name)).collect();
+    let results: Vec<CaseResult> = cases
+        .par_iter()
+        .zip(bars.par_iter())
+        .map(|((name, scenario), (bar, tick))| {
+            let r = case::run_case(name, scenario, &staging.path().join(name), tick);
+            bar.finish_and_clear();
+            r
+        })
+        .collect::<Result<_, _>>()?;
+    figures::all(staging.path(), &results)?;
+    report::write(staging.path(), title, &results, true)?;
+    finish(staging, &results, quiet)
+}
+
+fn finish(staging: Staging, cases: &[CaseResult], quiet: bool) -> Result<(), Error> {
+    let dir = staging.commit()?;
+    if !quiet {
+        print!("{}", report::table(cases));
+        println!("wrote {} (see report.md)", dir.display());
+    }
+    Ok(())
+}
+
+/// A case name from a file name.
+fn stem(path: &Path) -> String {
+    path.file_stem().map_or_else(|| "scenario".to_string(), |s| s.to_string_lossy().into_owned())
+}

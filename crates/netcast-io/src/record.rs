@@ -136,9 +136,14 @@ impl Observer for Recorder<'_> {
             if self.error.is_none() {
                 let path = self.dir.join(&file);
                 let tensions: Vec<f64> = f.evaluation.links.iter().map(|s| s.tension).collect();
-                if let Err(e) =
-                    write_vtp(&path, &self.topology, &f.state.position, &tensions, &f.evaluation.belt_force, f.state.payout.released)
-                {
+                if let Err(e) = write_vtp(
+                    &path,
+                    &self.topology,
+                    &f.state.position,
+                    &tensions,
+                    &f.evaluation.belt_force,
+                    f.state.payout.released,
+                ) {
                     self.error = Some(e);
                 }
             }

@@ -54,8 +54,10 @@ pub fn write(dir: &Path, title: &str, cases: &[CaseResult], case_dirs: bool) -> 
     s.push_str("\nFiles: `docs/outputs.md` describes every file and column.\n");
     if case_dirs {
         s.push_str("\nPer case: ");
-        let links: Vec<String> =
-            cases.iter().map(|c| format!("[{0}]({0}/summary.json) ([time series]({0}/timeseries.csv))", c.name)).collect();
+        let links: Vec<String> = cases
+            .iter()
+            .map(|c| format!("[{0}]({0}/summary.json) ([time series]({0}/timeseries.csv))", c.name))
+            .collect();
         s.push_str(&links.join(", "));
         s.push('\n');
     }

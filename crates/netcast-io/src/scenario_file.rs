@@ -28,7 +28,8 @@ impl ScenarioFile {
     pub fn read(path: Option<&Path>) -> Result<ScenarioFile> {
         let (path, text) = match path {
             Some(p) => {
-                let text = std::fs::read_to_string(p).map_err(|source| Error::Read { path: p.to_path_buf(), source })?;
+                let text =
+                    std::fs::read_to_string(p).map_err(|source| Error::Read { path: p.to_path_buf(), source })?;
                 (p.to_path_buf(), text)
             }
             None => (PathBuf::from("<embedded paper.toml>"), REFERENCE_TOML.to_string()),

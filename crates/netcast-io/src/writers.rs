@@ -130,6 +130,7 @@ pub fn kind_name(k: &NodeKind) -> String {
         NodeKind::Centre => "centre".into(),
         NodeKind::Pilot(p) => format!("pilot_{p}"),
         NodeKind::Tether(t) => format!("tether_{t}"),
+        NodeKind::Point(k) => format!("point_{k}"),
     }
 }
 
@@ -176,6 +177,7 @@ fn node_kind_code(k: &NodeKind) -> u8 {
         NodeKind::Centre => 1,
         NodeKind::Pilot(_) => 2,
         NodeKind::Tether(_) => 3,
+        NodeKind::Point(_) => 4,
     }
 }
 
