@@ -367,12 +367,8 @@ impl Simulation {
     }
 
     fn class_tensions(&self) -> ClassTensions {
-        let mut t = ClassTensions::default();
-        for (l, s) in self.current.links.iter().enumerate() {
-            let slot = t.slot(self.model.links.class[l]);
-            *slot = slot.max(s.tension);
-        }
-        t
+        let m = self.current.max_tension;
+        ClassTensions { mesh: m[0], edge: m[1], diagonal: m[2], riser: m[3], tether: m[4] }
     }
 
     /// Advances one step: integrate, account the energy, commit the history, pay
@@ -389,16 +385,9 @@ impl Simulation {
         let (old, new) = (&self.current, &self.next);
         let (v0, v1) = (&self.previous_velocity, &self.state.velocity);
         let q = 0.25 * self.dt;
-        let links = &self.model.links;
         let mut damping = 0.0;
-        for l in 0..links.len() {
-            let (a, b) = (links.a[l] as usize, links.b[l] as usize);
-            let (s0, s1) = (&old.links[l], &new.links[l]);
-            if s0.damping_tension == 0.0 && s1.damping_tension == 0.0 {
-                continue;
-            }
-            let f = s0.direction * s0.damping_tension + s1.direction * s1.damping_tension;
-            damping += q * f.dot(v0[b] - v0[a] + v1[b] - v1[a]);
+        for i in 0..v0.len() {
+            damping -= q * (old.damping_force[i] + new.damping_force[i]).dot(v0[i] + v1[i]);
         }
         let belts = &self.model.belts;
         let mut belt_work = 0.0;

@@ -33,6 +33,10 @@ const CHUNK: usize = 2048;
 pub struct Evaluation {
     /// Total force on each node, N.
     pub force: Vec<DVec3>,
+    /// The threads' damping part of the force on each node, N (for the energy budget).
+    pub damping_force: Vec<DVec3>,
+    /// Largest thread tension in each class ([`crate::ThreadClass`] order), N.
+    pub max_tension: [f64; 5],
     /// Each link's tension and geometry.
     pub links: Vec<SegmentTension>,
     /// Each belt's force magnitude S, N.
@@ -54,6 +58,8 @@ impl Evaluation {
     pub fn new(model: &Model) -> Evaluation {
         Evaluation {
             force: vec![DVec3::ZERO; model.node_count],
+            damping_force: vec![DVec3::ZERO; model.node_count],
+            max_tension: [0.0; 5],
             links: vec![SegmentTension::default(); model.links.len()],
             belt_force: vec![0.0; model.belts.len()],
             belt_elongation: vec![0.0; model.belts.len()],
@@ -65,14 +71,22 @@ impl Evaluation {
     }
 }
 
-/// Fills `out[i] = f(i)` for every i, in parallel when the slice is long.
-fn fill<T: Send>(out: &mut [T], f: impl Fn(usize) -> T + Sync + Send) {
+/// Runs `f(first_index, chunk)` over fixed chunks of `out`, in parallel when the
+/// slice is long, and combines the chunks' results with `join`. The chunks do not
+/// depend on the thread count, and `join` must be exact in any order (a maximum).
+fn chunked<T: Send, R: Send>(
+    out: &mut [T],
+    identity: R,
+    f: impl Fn(usize, &mut [T]) -> R + Sync + Send,
+    join: impl Fn(R, R) -> R + Sync + Send,
+) -> R
+where
+    R: Copy + Sync,
+{
     if out.len() >= PARALLEL_MIN {
-        out.par_iter_mut().enumerate().with_min_len(CHUNK).for_each(|(i, o)| *o = f(i));
+        out.par_chunks_mut(CHUNK).enumerate().map(|(c, chunk)| f(c * CHUNK, chunk)).reduce(|| identity, &join)
     } else {
-        for (i, o) in out.iter_mut().enumerate() {
-            *o = f(i);
-        }
+        f(0, out)
     }
 }
 
@@ -95,18 +109,30 @@ pub fn evaluate(
     out: &mut Evaluation,
 ) {
     let links = &model.links;
-    fill(&mut out.links, |l| {
-        let (a, b) = (links.a[l] as usize, links.b[l] as usize);
-        segment_tension(
-            position[a],
-            position[b],
-            velocity[a],
-            velocity[b],
-            links.rest_length[l],
-            links.stiffness[l],
-            links.damping[l],
-        )
-    });
+    out.max_tension = chunked(
+        &mut out.links,
+        [0.0f64; 5],
+        |first, chunk| {
+            let mut max = [0.0f64; 5];
+            for (k, o) in chunk.iter_mut().enumerate() {
+                let l = first + k;
+                let (a, b) = (links.a[l] as usize, links.b[l] as usize);
+                *o = segment_tension(
+                    position[a],
+                    position[b],
+                    velocity[a],
+                    velocity[b],
+                    links.rest_length[l],
+                    links.stiffness[l],
+                    links.damping[l],
+                );
+                let c = links.class[l] as usize;
+                max[c] = max[c].max(o.tension);
+            }
+            max
+        },
+        |a, b| std::array::from_fn(|c| a[c].max(b[c])),
+    );
     let belts = &model.belts;
     let law = model.belt_params.law;
     for k in 0..belts.len() {
@@ -123,29 +149,44 @@ pub fn evaluate(
     }
     let link_eval = &out.links;
     let belt_vec = &out.belt_vector;
-    fill(&mut out.force, |i| {
-        let mut f = DVec3::ZERO;
-        let (s, e) = (model.incidence_offsets[i] as usize, model.incidence_offsets[i + 1] as usize);
-        for &entry in &model.incidence[s..e] {
-            let l = (entry & !SECOND_END) as usize;
-            let fl = link_eval[l].direction * link_eval[l].tension;
-            if entry & SECOND_END == 0 {
-                f += fl;
-            } else {
-                f -= fl;
+    let gather = |first: usize, force: &mut [DVec3], damping: &mut [DVec3]| {
+        for (k, (fo, fd)) in force.iter_mut().zip(damping.iter_mut()).enumerate() {
+            let i = first + k;
+            let (mut f, mut d) = (DVec3::ZERO, DVec3::ZERO);
+            let (s, e) = (model.incidence_offsets[i] as usize, model.incidence_offsets[i + 1] as usize);
+            for &entry in &model.incidence[s..e] {
+                let link = &link_eval[(entry & !SECOND_END) as usize];
+                let (fl, dl) = (link.direction * link.tension, link.direction * link.damping_tension);
+                if entry & SECOND_END == 0 {
+                    f += fl;
+                    d += dl;
+                } else {
+                    f -= fl;
+                    d -= dl;
+                }
             }
-        }
-        let (s, e) = (model.belt_incidence_offsets[i] as usize, model.belt_incidence_offsets[i + 1] as usize);
-        for &entry in &model.belt_incidence[s..e] {
-            let k = (entry & !SECOND_END) as usize;
-            if entry & SECOND_END == 0 {
-                f += belt_vec[k];
-            } else {
-                f -= belt_vec[k];
+            let (s, e) = (model.belt_incidence_offsets[i] as usize, model.belt_incidence_offsets[i + 1] as usize);
+            for &entry in &model.belt_incidence[s..e] {
+                let k = (entry & !SECOND_END) as usize;
+                if entry & SECOND_END == 0 {
+                    f += belt_vec[k];
+                } else {
+                    f -= belt_vec[k];
+                }
             }
+            *fo = f;
+            *fd = d;
         }
-        f
-    });
+    };
+    if out.force.len() >= PARALLEL_MIN {
+        out.force
+            .par_chunks_mut(CHUNK)
+            .zip(out.damping_force.par_chunks_mut(CHUNK))
+            .enumerate()
+            .for_each(|(c, (f, d))| gather(c * CHUNK, f, d));
+    } else {
+        gather(0, &mut out.force, &mut out.damping_force);
+    }
     out.spread_area = crate::metrics::area::spread_area(position, &model.perimeter);
     out.brake = None;
     if let Some((m, n)) = state.payout_nodes(model) {
