@@ -114,7 +114,14 @@ impl LinkSet {
     /// Adds a link of material `m` and natural length `l0` (m) between nodes `a` and `b`.
     pub fn push(&mut self, a: usize, b: usize, l0: f64, m: &Material, class: ThreadClass) {
         let area = m.area();
-        self.push_spring(a, b, l0, m.youngs_modulus * area / l0, 2.0 * m.damping_ratio * area * (m.density * m.youngs_modulus).sqrt(), class);
+        self.push_spring(
+            a,
+            b,
+            l0,
+            m.youngs_modulus * area / l0,
+            2.0 * m.damping_ratio * area * (m.density * m.youngs_modulus).sqrt(),
+            class,
+        );
     }
 
     /// Adds a link with natural length `l0` (m), stiffness `k` (N/m) and damping

@@ -58,7 +58,7 @@ fn paper_belt_law_tears_only_while_lengthening_and_breaks() {
     assert_eq!(belt_force(law, &B, 0.5, 1.0, 0.5), 10.0);
     assert_eq!(belt_force(law, &B, 0.5, -1.0, 0.5), 0.0); // eq. 10: 0 when shortening
     assert_eq!(belt_force(law, &B, 0.05, 1.0, 0.5), 0.0); // torn: the elastic branch is gone
-    // The corrected third branch falls from f at l2 to 0 at l3.
+                                                          // The corrected third branch falls from f at l2 to 0 at l3.
     assert!((belt_force(law, &B, 0.92, 1.0, 0.92) - 8.0).abs() < 1e-12);
     assert!((belt_force(law, &B, 0.98, 1.0, 0.98) - 2.0).abs() < 1e-12);
     assert_eq!(belt_force(law, &B, 0.5, 1.0, 1.0), 0.0); // broken for good
@@ -73,7 +73,12 @@ fn quasi_static_pull_absorbs_f_times_torn_length() {
     assert!((torn - 0.7).abs() < 1e-9);
     let elastic = belt_elastic_energy(BeltLaw::ElasticPlastic, &B, 0.0, e_max);
     assert_eq!(elastic, 0.0);
-    assert!((work - elastic - B.force * torn).abs() < 1e-9, "absorbed {} J, f x torn {} J", work - elastic, B.force * torn);
+    assert!(
+        (work - elastic - B.force * torn).abs() < 1e-9,
+        "absorbed {} J, f x torn {} J",
+        work - elastic,
+        B.force * torn
+    );
     assert!((absorbed_energy(&B, e_max) - B.force * torn).abs() < 1e-12);
     // Never above f, never negative.
     assert!(trace.iter().all(|&(_, f)| (0.0..=B.force).contains(&f)));

@@ -21,7 +21,9 @@ fn run(s: &Scenario) -> Summary {
 }
 
 fn zero_damping(s: &mut Scenario) {
-    for m in [&mut s.threads.mesh, &mut s.threads.edge, &mut s.threads.diagonal, &mut s.threads.riser, &mut s.threads.tether] {
+    for m in
+        [&mut s.threads.mesh, &mut s.threads.edge, &mut s.threads.diagonal, &mut s.threads.riser, &mut s.threads.tether]
+    {
         m.damping_ratio = 0.0;
     }
 }
