@@ -241,7 +241,7 @@ where
     Ok(())
 }
 
-/// The largest tension of each thread class over each output interval, log scale.
+/// The largest tension of each thread class over each output interval.
 fn tension<DB: DrawingBackend>(root: &DrawingArea<DB, Shift>, cases: &[CaseResult]) -> DrawResult
 where
     DB::ErrorType: 'static,
@@ -251,8 +251,7 @@ where
     let (r, c) = grid(cases.len());
     let all =
         || cases.iter().flat_map(|c| c.series.rows.iter()).flat_map(|r| ThreadClass::ALL.map(|k| r.max_tension.get(k)));
-    let hi = all().fold(1e-3, f64::max) * 2.0;
-    let lo = (hi * 1e-6).max(all().filter(|&t| t > 0.0).fold(hi, f64::min) * 0.5);
+    let hi = all().fold(1e-3, f64::max) * 1.08;
     for (panel, case) in root.split_evenly((r as usize, c as usize)).iter().zip(cases) {
         let rows = &case.series.rows;
         let t1 = rows.last().map_or(1.0, |r| r.t_s);
@@ -261,12 +260,11 @@ where
             .margin(15)
             .x_label_area_size(50)
             .y_label_area_size(75)
-            .build_cartesian_2d(0.0..t1, (lo..hi).log_scale())?;
+            .build_cartesian_2d(0.0..t1, 0.0..hi)?;
         chart
             .configure_mesh()
             .x_desc("time t (s)")
             .y_desc("largest tension (N)")
-            .y_label_formatter(&|v| format!("{v:.0e}"))
             .label_style((FONT, 16))
             .axis_desc_style((FONT, 18))
             .light_line_style(RGBColor(235, 235, 235))
@@ -276,7 +274,7 @@ where
                 continue;
             }
             let col = class_colour(class);
-            let pts = rows.iter().map(|r| (r.t_s, r.max_tension.get(class).max(lo)));
+            let pts = rows.iter().map(|r| (r.t_s, r.max_tension.get(class)));
             chart
                 .draw_series(LineSeries::new(pts, col.stroke_width(2)))?
                 .label(class.name())
@@ -284,7 +282,7 @@ where
         }
         chart
             .configure_series_labels()
-            .position(SeriesLabelPosition::LowerRight)
+            .position(SeriesLabelPosition::UpperRight)
             .background_style(WHITE.mix(0.85))
             .border_style(BLACK)
             .label_font((FONT, 14))
@@ -311,7 +309,8 @@ fn segments(topo: &Topology, s: &Snapshot) -> Vec<(DVec3, DVec3, ThreadClass)> {
 }
 
 /// Fig. 13: for each case, the net at every snapshot time seen from the side (x
-/// against the launch axis z) and from the front (y against x, along the axis).
+/// against the launch axis z) and from the front (y against x, along the axis; edge
+/// lines, diagonals and risers only, so that the snapshots stay apart).
 fn snapshots<DB: DrawingBackend>(root: &DrawingArea<DB, Shift>, cases: &[CaseResult]) -> DrawResult
 where
     DB::ErrorType: 'static,
@@ -371,7 +370,7 @@ where
             let segs = segments(&case.topology, s);
             chart.draw_series(
                 segs.iter()
-                    .filter(|(_, _, c)| *c != ThreadClass::Tether)
+                    .filter(|(_, _, c)| matches!(c, ThreadClass::Edge | ThreadClass::Diagonal | ThreadClass::Riser))
                     .map(|(a, b, _)| PathElement::new(vec![(a.x, a.y), (b.x, b.y)], col.stroke_width(1))),
             )?;
         }

@@ -172,7 +172,7 @@ pub fn markdown_reference() -> String {
          elements by index: `--set pilots.speed.2=21.5`). Unknown keys, wrong types, \
          non-finite numbers and values outside the allowed range are errors that name the \
          file, line, column and key.\n\n\
-         The shipped examples are in `scenarios/`: `paper.toml` (the reference, both \
+         The shipped examples in `scenarios/` include `paper.toml` (the reference, both \
          controls on), `net-30x30.toml` (a finer 30 x 30 mesh) and `strong-brake.toml` \
          (a 5 N brake over a wider window).\n\n\
          | key | unit | default | allowed | meaning |\n| --- | --- | --- | --- | --- |\n",

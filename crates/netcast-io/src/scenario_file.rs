@@ -37,7 +37,7 @@ impl ScenarioFile {
         let scenario = toml::from_str::<Scenario>(&text).map_err(|e| {
             let at = e.span().map_or(0, |s| s.start);
             let key = key_at(&text, at);
-            let mut message = e.message().trim_end().to_string();
+            let mut message = e.message().trim().lines().map(str::trim).collect::<Vec<_>>().join("; ");
             if let Some(d) = key.as_deref().and_then(doc_of) {
                 message.push_str(&format!(" (unit {}; allowed {})", d.unit, d.allowed));
             }
@@ -172,7 +172,7 @@ mod tests {
         let text = "duration = 1.0\n[pilots]\nmass = [1.0, 1.0, -2.0, 1.0]\n";
         let file = ScenarioFile { path: "x.toml".into(), text: text.into(), scenario: toml::from_str(text).unwrap() };
         let msg = file.validate(&[]).unwrap_err().to_string();
-        assert!(msg.starts_with("x.toml:3:20: `pilots.mass.2`"), "{msg}");
+        assert!(msg.starts_with("x.toml:3:19: `pilots.mass.2`"), "{msg}");
     }
 
     #[test]

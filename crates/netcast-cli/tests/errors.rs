@@ -1,0 +1,116 @@
+//! Bad inputs: each gives one clear message naming the key (and the file's line and
+//! column for file errors), a non-zero exit, and never a panic.
+
+use assert_cmd::Command;
+use std::path::Path;
+
+fn netcast() -> Command {
+    Command::cargo_bin("netcast").unwrap()
+}
+
+/// Runs `netcast <args>` and checks it fails with a message holding every `expect`.
+fn fails(args: &[&str], expect: &[&str]) {
+    let out = netcast().args(args).output().unwrap();
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(1), "args {args:?}: exit {:?}, stderr: {err}", out.status);
+    assert!(!err.contains("panicked") && !err.contains("RUST_BACKTRACE"), "a panic: {err}");
+    assert_eq!(err.trim().lines().count(), 1, "one message: {err}");
+    for e in expect {
+        assert!(err.contains(e), "args {args:?}: `{e}` not in: {err}");
+    }
+}
+
+/// Writes `text` as a scenario file and checks `netcast check` refuses it.
+fn bad_file(text: &str, expect: &[&str]) {
+    let dir = tempfile::tempdir().unwrap();
+    let p = dir.path().join("bad.toml");
+    std::fs::write(&p, text).unwrap();
+    let mut want = vec!["bad.toml:"];
+    want.extend_from_slice(expect);
+    fails(&["check", p.to_str().unwrap()], &want);
+}
+
+#[test]
+fn missing_file() {
+    fails(&["check", "/no/such/scenario.toml"], &["cannot read", "/no/such/scenario.toml"]);
+    fails(&["run", "/no/such/scenario.toml"], &["cannot read"]);
+    fails(&["compare", "/no/such/a.toml", "/no/such/b.toml"], &["/no/such/a.toml"]);
+}
+
+#[test]
+fn not_toml() {
+    bad_file("this is [not toml\n", &["bad.toml:1:"]);
+    bad_file("duration = 1.0\n[net\n", &["bad.toml:2:"]);
+}
+
+#[test]
+fn unknown_keys() {
+    bad_file("speed = 3\n", &["1:1", "key `speed`", "unknown field"]);
+    bad_file("[net]\nnodes_per_edge = 10\nfoo = 1\n", &["3:1", "key `net.foo`", "unknown field"]);
+    bad_file("[threads.mesh]\nstrength = 1\n", &["2:1", "key `threads.mesh.strength`"]);
+}
+
+#[test]
+fn wrong_types() {
+    bad_file("duration = \"long\"\n", &["1:12", "key `duration`", "allowed (0, 10000]"]);
+    bad_file("[belts]\nenabled = 1\n", &["2:11", "key `belts.enabled`"]);
+    bad_file("[net]\nnodes_per_edge = -3\n", &["2:18", "key `net.nodes_per_edge`", "2..=1000"]);
+    bad_file("[belts]\nlaw = \"magic\"\n", &["2:7", "key `belts.law`", "elastic-plastic"]);
+}
+
+#[test]
+fn masses() {
+    bad_file("[pilots]\nmass = [-1.0, 1.0, 1.0, 1.0]\n", &["2:9", "`pilots.mass.0`", "> 0"]);
+    bad_file("[pilots]\nmass = [1.0, 0.0, 1.0, 1.0]\n", &["2:14", "`pilots.mass.1`"]);
+    bad_file("[pilots]\nmass = [1.0, 1.0, nan, 1.0]\n", &["2:19", "`pilots.mass.2`", "NaN"]);
+}
+
+#[test]
+fn geometry() {
+    bad_file("[net]\nnodes_per_edge = 1\n", &["2:18", "`net.nodes_per_edge`", "2..=1000"]);
+    bad_file("[net]\nfold_factor = 1.0\n", &["2:15", "`net.fold_factor`", "(0, 1)"]);
+    bad_file("[net]\nfold_factor = 1.5\n", &["2:15", "`net.fold_factor`"]);
+    bad_file("[net]\ndesign_area = inf\n", &["2:15", "`net.design_area`", "inf"]);
+}
+
+#[test]
+fn belts_and_brake() {
+    bad_file("[belts]\nl1_fraction = 0.95\nl2_fraction = 0.9\n", &["2:15", "`belts.l1_fraction`", "belts.l2_fraction"]);
+    bad_file("[brake]\narea_min = 0.7\narea_max = 0.3\n", &["2:12", "`brake.area_min`", "brake.area_max"]);
+    bad_file("[brake]\nforce = -2.0\n", &["2:9", "`brake.force`"]);
+    bad_file("[integrator]\ndt = -1e-5\n", &["2:6", "`integrator.dt`"]);
+}
+
+#[test]
+fn set_overrides() {
+    fails(&["run", "--set", "net.nope=3", "--out", "/tmp/never"], &["--set net.nope=3", "unknown key `net.nope`"]);
+    fails(&["check", "../../scenarios/paper.toml", "--set", "duration"], &["--set `duration`", "key=value"]);
+    fails(&["paper", "--set", "net.nodes_per_edge=abc"], &["`net.nodes_per_edge`"]);
+    fails(&["run", "--set", "duration=nan"], &["--set duration=nan", "`duration`"]);
+    fails(&["run", "--set", "duration=0"], &["`duration`"]);
+    fails(&["run", "--set", "pilots.mass.7=1"], &["`pilots.mass.7`"]);
+    assert!(!Path::new("/tmp/never").exists());
+}
+
+#[test]
+fn output_paths() {
+    let dir = tempfile::tempdir().unwrap();
+    let file = dir.path().join("a-file");
+    std::fs::write(&file, "keep").unwrap();
+    let f = file.to_str().unwrap();
+    fails(&["run", "--set", "duration=0.01", "--out", f], &[f, "not a folder"]);
+    let inside = file.join("sub");
+    fails(&["run", "--set", "duration=0.01", "--out", inside.to_str().unwrap()], &["not a folder"]);
+    assert_eq!(std::fs::read_to_string(&file).unwrap(), "keep");
+    let d = dir.path().to_str().unwrap();
+    fails(&["scenario", "--out", d], &[d, "folder"]);
+    fails(&["check", d], &["cannot read", d]);
+}
+
+#[test]
+fn bad_arguments_are_usage_errors() {
+    let out = netcast().args(["run", "--threads", "0"]).output().unwrap();
+    assert_eq!(out.status.code(), Some(2));
+    let out = netcast().args(["frobnicate"]).output().unwrap();
+    assert_eq!(out.status.code(), Some(2));
+}

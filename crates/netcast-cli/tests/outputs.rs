@@ -1,0 +1,172 @@
+//! End-to-end: the files every command promises, and deterministic output.
+
+use assert_cmd::Command;
+use std::path::Path;
+
+fn netcast() -> Command {
+    Command::cargo_bin("netcast").unwrap()
+}
+
+/// A minimal XML well-formedness check: tags nest and close, attributes are quoted.
+fn well_formed(xml: &str) -> bool {
+    let mut stack: Vec<String> = Vec::new();
+    let mut rest = xml;
+    while let Some(i) = rest.find('<') {
+        let Some(j) = rest[i..].find('>') else { return false };
+        let tag = &rest[i + 1..i + j];
+        rest = &rest[i + j + 1..];
+        if tag.matches('"').count() % 2 != 0 {
+            return false;
+        }
+        if tag.starts_with('?') || tag.starts_with('!') {
+            continue;
+        }
+        if let Some(name) = tag.strip_prefix('/') {
+            if stack.pop().as_deref() != Some(name.trim()) {
+                return false;
+            }
+        } else if !tag.ends_with('/') {
+            stack.push(tag.split_whitespace().next().unwrap_or("").to_string());
+        }
+    }
+    stack.is_empty() && !rest.contains('>')
+}
+
+fn non_empty(p: &Path) {
+    let len = std::fs::metadata(p).unwrap_or_else(|_| panic!("{} is missing", p.display())).len();
+    assert!(len > 0, "{} is empty", p.display());
+}
+
+fn check_case(dir: &Path, duration: f64) {
+    let summary: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.join("summary.json")).unwrap()).unwrap();
+    for key in [
+        "peak_area_m2",
+        "peak_time_s",
+        "max_area_m2",
+        "effective_time_s",
+        "effective_distance_m",
+        "effective_time_total_s",
+        "dt_s",
+        "wall_s",
+    ] {
+        assert!(summary[key].is_number(), "summary.json lacks {key}");
+    }
+    assert!(summary["energy"]["initial_j"].as_f64().unwrap() > 0.0);
+    assert!(summary["energy"]["closure_rel"].as_f64().unwrap().abs() < 1e-2);
+    assert_eq!(summary["version"], netcast_core::VERSION);
+    assert_eq!(summary["scenario"]["duration"].as_f64(), Some(duration));
+
+    let mut ts = csv::Reader::from_path(dir.join("timeseries.csv")).unwrap();
+    let header: Vec<String> = ts.headers().unwrap().iter().map(String::from).collect();
+    assert_eq!(header, netcast_io::writers::TIMESERIES_COLUMNS);
+    let rows: Vec<csv::StringRecord> = ts.records().map(|r| r.unwrap()).collect();
+    assert_eq!(rows.len(), (duration / 0.01).round() as usize + 1);
+    for r in &rows {
+        assert!(r.iter().all(|v| v.parse::<f64>().is_ok_and(f64::is_finite)), "{r:?}");
+    }
+
+    let mut snaps = csv::Reader::from_path(dir.join("snapshots.csv")).unwrap();
+    assert_eq!(snaps.headers().unwrap(), vec!["t_s", "snapshot", "node", "kind", "x_m", "y_m", "z_m"]);
+    let last = snaps.records().map(|r| r.unwrap()[1].parse::<usize>().unwrap()).max();
+    assert_eq!(last, Some(12));
+
+    let pvd = std::fs::read_to_string(dir.join("frames.pvd")).unwrap();
+    assert!(well_formed(&pvd), "frames.pvd is not well-formed");
+    let frames: Vec<&str> = pvd.split("file=\"").skip(1).map(|s| s.split('"').next().unwrap()).collect();
+    assert_eq!(frames.len(), rows.len());
+    for f in [frames[0], frames[frames.len() / 2], frames[frames.len() - 1]] {
+        let vtp = std::fs::read_to_string(dir.join(f)).unwrap();
+        assert!(well_formed(&vtp), "{f} is not well-formed");
+        assert!(vtp.contains("Name=\"tension_n\"") && vtp.contains("Name=\"group\""));
+    }
+    assert!(std::fs::read_to_string(dir.join("scenario.toml")).unwrap().contains("nodes_per_edge"));
+    non_empty(&dir.join("deployment.gif"));
+    figures(dir);
+}
+
+fn figures(dir: &Path) {
+    for (stem, _) in netcast_io::figures::FIGURES {
+        non_empty(&dir.join(format!("{stem}.png")));
+        let svg = std::fs::read_to_string(dir.join(format!("{stem}.svg"))).unwrap();
+        assert!(svg.starts_with("<svg") && well_formed(&svg), "{stem}.svg");
+    }
+}
+
+#[test]
+fn paper_writes_every_promised_file() {
+    let tmp = tempfile::tempdir().unwrap();
+    let out = tmp.path().join("paper");
+    let assert = netcast().args(["paper", "--out", out.to_str().unwrap(), "--set", "duration=0.6"]).assert().success();
+    let stdout = String::from_utf8_lossy(&assert.get_output().stdout).into_owned();
+    for case in ["no-control", "belts", "brake", "both"] {
+        assert!(stdout.contains(&format!("| {case} |")), "table lacks {case}: {stdout}");
+        check_case(&out.join(case), 0.6);
+    }
+    figures(&out);
+    let report = std::fs::read_to_string(out.join("report.md")).unwrap();
+    assert!(
+        report.contains("| both |") && report.contains("(area_time.png)") && report.contains("both/deployment.gif")
+    );
+    // Only the result is left beside it: no temporary folder.
+    assert_eq!(std::fs::read_dir(tmp.path()).unwrap().count(), 1);
+}
+
+#[test]
+fn run_and_compare() {
+    let tmp = tempfile::tempdir().unwrap();
+    let run = tmp.path().join("run");
+    netcast()
+        .args(["run", "../../scenarios/strong-brake.toml", "--quiet", "--out", run.to_str().unwrap()])
+        .args(["--set", "duration=0.3"])
+        .assert()
+        .success()
+        .stdout("");
+    check_case(&run, 0.3);
+    assert!(std::fs::read_to_string(run.join("report.md")).unwrap().contains("| strong-brake |"));
+    let cmp = tmp.path().join("cmp");
+    netcast()
+        .args(["compare", "../../scenarios/paper.toml", "../../scenarios/strong-brake.toml", "--quiet"])
+        .args(["--out", cmp.to_str().unwrap(), "--set", "duration=0.2"])
+        .assert()
+        .success();
+    figures(&cmp);
+    assert!(cmp.join("paper/summary.json").exists() && cmp.join("strong-brake/summary.json").exists());
+}
+
+fn timeseries(args: &[&str]) -> Vec<u8> {
+    let tmp = tempfile::tempdir().unwrap();
+    let out = tmp.path().join("r");
+    netcast().args(args).args(["--quiet", "--set", "duration=0.25", "--out", out.to_str().unwrap()]).assert().success();
+    std::fs::read(out.join("timeseries.csv")).unwrap()
+}
+
+#[test]
+fn runs_are_byte_identical() {
+    let a = timeseries(&["run"]);
+    assert_eq!(a, timeseries(&["run"]));
+    assert_eq!(a, timeseries(&["run", "--threads", "1"]));
+    assert_eq!(a, timeseries(&["run", "--threads", "2"]));
+}
+
+#[test]
+fn scenario_writes_a_valid_commented_file() {
+    let tmp = tempfile::tempdir().unwrap();
+    let f = tmp.path().join("s.toml");
+    netcast().args(["scenario", "--out", f.to_str().unwrap()]).assert().success();
+    let text = std::fs::read_to_string(&f).unwrap();
+    assert!(text.contains("# unit: kg; default: [1.0, 1.0, 1.0, 1.0]; allowed: > 0 each"));
+    assert_eq!(text, std::fs::read_to_string("../../scenarios/paper.toml").unwrap());
+    netcast().args(["check", f.to_str().unwrap()]).assert().success();
+    let stdout = netcast().arg("scenario").assert().success().get_output().stdout.clone();
+    assert_eq!(String::from_utf8(stdout).unwrap(), text);
+}
+
+#[test]
+fn help_on_every_command() {
+    for cmd in [&[][..], &["paper"], &["run"], &["compare"], &["scenario"], &["check"]] {
+        let out = netcast().args(cmd).arg("--help").assert().success().get_output().stdout.clone();
+        let text = String::from_utf8(out).unwrap();
+        assert!(text.contains("--quiet") && text.contains("--threads"), "{cmd:?}: {text}");
+    }
+}
