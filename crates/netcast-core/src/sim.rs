@@ -232,6 +232,29 @@ struct Dissipation {
     environment_work: f64,
 }
 
+/// The parts of the force at the start of a step that the energy budget needs.
+#[derive(Clone, Debug, Default)]
+struct PreviousForces {
+    damping_force: Vec<DVec3>,
+    belt_vector: Vec<DVec3>,
+    brake: Option<(usize, DVec3)>,
+    environment_force: Vec<DVec3>,
+}
+
+impl PreviousForces {
+    fn save(&mut self, e: &Evaluation) {
+        for (to, from) in [
+            (&mut self.damping_force, &e.damping_force),
+            (&mut self.belt_vector, &e.belt_vector),
+            (&mut self.environment_force, &e.environment_force),
+        ] {
+            to.clear();
+            to.extend_from_slice(from);
+        }
+        self.brake = e.brake;
+    }
+}
+
 /// A simulation in progress.
 pub struct Simulation {
     scenario: Scenario,
@@ -240,7 +263,7 @@ pub struct Simulation {
     environment: Box<dyn Environment>,
     state: State,
     current: Evaluation,
-    next: Evaluation,
+    previous: PreviousForces,
     stepper: Box<dyn TimeStepper>,
     dt: f64,
     total_steps: u64,
@@ -291,7 +314,6 @@ impl Simulation {
         let snapshot_steps = (0..=snaps).map(|k| (k * total_steps + snaps / 2) / snaps).collect();
         let state = State::initial(&model);
         let mut current = Evaluation::new(&model);
-        let next = Evaluation::new(&model);
         {
             let fm = ForceModel { model: &model, brake: &brake, environment: environment.as_ref() };
             fm.evaluate(&state, 0.0, &state.position, &state.velocity, &mut current);
@@ -307,7 +329,7 @@ impl Simulation {
             environment,
             state,
             current,
-            next,
+            previous: PreviousForces::default(),
             stepper,
             dt,
             total_steps,
@@ -376,13 +398,14 @@ impl Simulation {
     pub fn step(&mut self) -> Result<(), SimError> {
         let fm = ForceModel { model: &self.model, brake: &self.brake, environment: self.environment.as_ref() };
         self.previous_velocity.copy_from_slice(&self.state.velocity);
-        self.stepper.step(&fm, &mut self.state, self.dt, &self.current, &mut self.next);
+        self.previous.save(&self.current);
+        self.stepper.step(&fm, &mut self.state, self.dt, &mut self.current);
         self.step += 1;
         self.force_evaluations += self.stepper.evaluations_per_step() as u64;
         self.state.time = self.step as f64 * self.dt;
         // Energy integrals over the step: the work each force did in the scheme
         // (see metrics::energy).
-        let (old, new) = (&self.current, &self.next);
+        let (old, new) = (&self.previous, &self.current);
         let (v0, v1) = (&self.previous_velocity, &self.state.velocity);
         let q = 0.25 * self.dt;
         let mut damping = 0.0;
@@ -409,7 +432,6 @@ impl Simulation {
         d.belt_work += belt_work;
         d.brake += brake;
         d.environment_work += environment;
-        std::mem::swap(&mut self.current, &mut self.next);
         // Commit the belts' history.
         for (m, &e) in self.state.belt_max_elongation.iter_mut().zip(&self.current.belt_elongation) {
             *m = m.max(e);

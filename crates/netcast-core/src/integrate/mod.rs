@@ -2,8 +2,8 @@
 //! [`crate::forces::evaluate`] through [`ForceModel`].
 //!
 //! A stepper advances a [`State`] by `dt`. It receives the evaluation at the
-//! current committed state and writes the evaluation at the new committed state,
-//! which the run loop uses for the energy budget and the metrics. History (belt
+//! current committed state and leaves in its place the evaluation at the new
+//! committed state, which the run loop uses for the energy budget and the metrics. History (belt
 //! maxima, payout) is committed by the run loop after the step, never inside it,
 //! so multi-stage schemes see the same history in every stage.
 //!
@@ -38,16 +38,9 @@ impl ForceModel<'_> {
 
 /// A time-stepping scheme.
 pub trait TimeStepper: Send {
-    /// Advances `state` (positions, velocities, time) by `dt` seconds. `current` is
-    /// the evaluation at the state on entry; `next` receives the one at the state on exit.
-    fn step(
-        &mut self,
-        forces: &ForceModel<'_>,
-        state: &mut State,
-        dt: f64,
-        current: &Evaluation,
-        next: &mut Evaluation,
-    );
+    /// Advances `state` (positions, velocities, time) by `dt` seconds. `evaluation`
+    /// holds the forces at the state on entry, and those at the state on exit on return.
+    fn step(&mut self, forces: &ForceModel<'_>, state: &mut State, dt: f64, evaluation: &mut Evaluation);
     /// Force evaluations per step (work counter).
     fn evaluations_per_step(&self) -> usize;
     /// The scheme's scenario name (`"verlet"`, `"rk4"`).

@@ -20,27 +20,20 @@ pub struct RungeKutta4 {
 }
 
 impl TimeStepper for RungeKutta4 {
-    fn step(
-        &mut self,
-        forces: &ForceModel<'_>,
-        state: &mut State,
-        dt: f64,
-        current: &Evaluation,
-        next: &mut Evaluation,
-    ) {
+    fn step(&mut self, forces: &ForceModel<'_>, state: &mut State, dt: f64, evaluation: &mut Evaluation) {
         let n = state.position.len();
         for b in [&mut self.x0, &mut self.v0, &mut self.sum_x, &mut self.sum_v, &mut self.x, &mut self.v] {
             b.resize(n, DVec3::ZERO);
         }
         if self.stage.force.len() != n {
-            self.stage = current.clone();
+            self.stage = evaluation.clone();
         }
         self.x0.copy_from_slice(&state.position);
         self.v0.copy_from_slice(&state.velocity);
         let im = &state.inverse_mass;
-        // Stage 1 from `current`.
+        // Stage 1 from the evaluation at the start of the step.
         for i in 0..n {
-            let (kx, kv) = (self.v0[i], current.force[i] * im[i]);
+            let (kx, kv) = (self.v0[i], evaluation.force[i] * im[i]);
             self.sum_x[i] = kx;
             self.sum_v[i] = kv;
             self.x[i] = self.x0[i] + kx * (0.5 * dt);
@@ -66,7 +59,7 @@ impl TimeStepper for RungeKutta4 {
             state.velocity[i] = self.v0[i] + (self.sum_v[i] + kv) * (dt / 6.0);
         }
         state.time = t0 + dt;
-        forces.evaluate(state, state.time, &state.position, &state.velocity, next);
+        forces.evaluate(state, state.time, &state.position, &state.velocity, evaluation);
     }
     fn evaluations_per_step(&self) -> usize {
         4

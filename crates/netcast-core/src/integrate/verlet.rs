@@ -25,27 +25,20 @@ pub struct VelocityVerlet {
 }
 
 impl TimeStepper for VelocityVerlet {
-    fn step(
-        &mut self,
-        forces: &ForceModel<'_>,
-        state: &mut State,
-        dt: f64,
-        current: &Evaluation,
-        next: &mut Evaluation,
-    ) {
+    fn step(&mut self, forces: &ForceModel<'_>, state: &mut State, dt: f64, evaluation: &mut Evaluation) {
         let n = state.position.len();
         self.predicted.resize(n, DVec3::ZERO);
         let half = 0.5 * dt;
         for i in 0..n {
-            let a = current.force[i] * state.inverse_mass[i];
+            let a = evaluation.force[i] * state.inverse_mass[i];
             state.velocity[i] += a * half;
             state.position[i] += state.velocity[i] * dt;
             self.predicted[i] = state.velocity[i] + a * half;
         }
         let t = state.time + dt;
-        forces.evaluate(state, t, &state.position, &self.predicted, next);
+        forces.evaluate(state, t, &state.position, &self.predicted, evaluation);
         for i in 0..n {
-            state.velocity[i] += next.force[i] * (state.inverse_mass[i] * half);
+            state.velocity[i] += evaluation.force[i] * (state.inverse_mass[i] * half);
         }
         state.time = t;
     }

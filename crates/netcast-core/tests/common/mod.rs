@@ -16,7 +16,6 @@ pub struct Stepper {
     pub model: Model,
     pub state: State,
     pub current: Evaluation,
-    next: Evaluation,
     verlet: VelocityVerlet,
 }
 
@@ -31,7 +30,6 @@ impl Stepper {
             state.inverse_mass[i] = 0.0;
         }
         let mut current = Evaluation::new(&model);
-        let next = Evaluation::new(&model);
         ForceModel { model: &model, brake: &NO_BRAKE, environment: &Vacuum }.evaluate(
             &state,
             0.0,
@@ -39,12 +37,11 @@ impl Stepper {
             &state.velocity,
             &mut current,
         );
-        Stepper { model, state, current, next, verlet: VelocityVerlet::default() }
+        Stepper { model, state, current, verlet: VelocityVerlet::default() }
     }
 
     pub fn step(&mut self, dt: f64) {
         let fm = ForceModel { model: &self.model, brake: &NO_BRAKE, environment: &Vacuum };
-        self.verlet.step(&fm, &mut self.state, dt, &self.current, &mut self.next);
-        std::mem::swap(&mut self.current, &mut self.next);
+        self.verlet.step(&fm, &mut self.state, dt, &mut self.current);
     }
 }
