@@ -182,6 +182,9 @@ where
     Ok(())
 }
 
+/// One layer of the energy stack: name, colour and the term it shows.
+type Layer = (&'static str, RGBColor, fn(&netcast_core::metrics::energy::EnergyBudget) -> f64);
+
 /// The energy budget of each case as stacked areas, with the initial energy E0.
 fn energy<DB: DrawingBackend>(root: &DrawingArea<DB, Shift>, cases: &[CaseResult]) -> DrawResult
 where
@@ -190,7 +193,7 @@ where
     root.fill(&WHITE)?;
     let root = root.titled("Energy budget (stacked)", (FONT, 30))?;
     let (r, c) = grid(cases.len());
-    let layers: [(&str, RGBColor, fn(&netcast_core::metrics::energy::EnergyBudget) -> f64); 6] = [
+    let layers: [Layer; 6] = [
         ("kinetic", RGBColor(31, 119, 180), |e| e.kinetic_j),
         ("elastic, threads", RGBColor(44, 160, 44), |e| e.elastic_threads_j),
         ("elastic, belts", RGBColor(188, 189, 34), |e| e.elastic_belts_j),
