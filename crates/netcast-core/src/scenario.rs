@@ -579,7 +579,9 @@ impl Scenario {
             within(&format!("environment.wind.{k}"), w, -1000.0, 1000.0)?;
         }
         within("environment.altitude", e.altitude, 0.0, 1e9)?;
-        for (key, v, hi) in [("environment.earth_radius", e.earth_radius, 1e9), ("environment.earth_mu", e.earth_mu, 1e20)] {
+        for (key, v, hi) in
+            [("environment.earth_radius", e.earth_radius, 1e9), ("environment.earth_mu", e.earth_mu, 1e20)]
+        {
             if !(v.is_finite() && v > 0.0 && v <= hi) {
                 return Err(range_err(key, v, &format!("a finite number in (0, {hi:e}]")));
             }
