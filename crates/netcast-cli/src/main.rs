@@ -42,6 +42,24 @@ enum Command {
     Scenario(ScenarioArgs),
     /// Validate a scenario file without running it.
     Check(CheckArgs),
+    /// Measure speed and memory at the standard net sizes, and the paper comparison's wall time.
+    Bench(BenchArgs),
+}
+
+#[derive(Args)]
+struct BenchArgs {
+    /// Print one JSON object instead of the table.
+    #[arg(long)]
+    json: bool,
+    /// Nodes per edge of the nets to time (comma-separated).
+    #[arg(long, value_delimiter = ',', default_value = "10,50,100,200", value_parser = clap::value_parser!(u16).range(2..=1000))]
+    sizes: Vec<u16>,
+    /// Wall time to step each size for, s.
+    #[arg(long, default_value_t = 2.0)]
+    seconds: f64,
+    /// Skip the 4-case paper comparison (about 20 s of CPU).
+    #[arg(long)]
+    no_paper: bool,
 }
 
 #[derive(Args)]
@@ -138,6 +156,11 @@ impl Progress {
     }
 }
 
+mod bench;
+
+#[global_allocator]
+static ALLOCATOR: bench::PeakAlloc = bench::PeakAlloc;
+
 fn main() {
     let cli = Cli::parse();
     if let Err(e) = run(cli) {
@@ -204,6 +227,24 @@ fn run(cli: Cli) -> Result<(), Error> {
                     }
                 }
                 None => print!("{text}"),
+            }
+            Ok(())
+        }
+        Command::Bench(a) => {
+            if !(a.seconds.is_finite() && a.seconds > 0.0 && a.seconds <= 3600.0) {
+                return Err(Error::Invalid {
+                    origin: "--seconds".into(),
+                    key: "seconds".into(),
+                    message: format!("--seconds {}: allowed a number in (0, 3600]", a.seconds),
+                });
+            }
+            let sizes: Vec<usize> = a.sizes.iter().map(|&n| n as usize).collect();
+            let result = bench::run(&sizes, a.seconds, !a.no_paper)
+                .map_err(|e| Error::Simulation { case: "bench".into(), source: e })?;
+            if a.json {
+                println!("{}", serde_json::to_string_pretty(&result).expect("the result serialises"));
+            } else if !quiet {
+                print!("{}", bench::table(&result));
             }
             Ok(())
         }

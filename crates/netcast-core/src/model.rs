@@ -416,6 +416,17 @@ impl Model {
 
         let (incidence_offsets, incidence) = csr(node_count, &links.a, &links.b);
         let (belt_incidence_offsets, belt_incidence) = csr(node_count, &belts.a, &belts.b);
+        // The sets were grown by pushing: give back the spare capacity.
+        for v in [&mut links.rest_length, &mut links.stiffness, &mut links.damping] {
+            v.shrink_to_fit();
+        }
+        for v in [&mut links.a, &mut links.b] {
+            v.shrink_to_fit();
+        }
+        links.class.shrink_to_fit();
+        kinds.shrink_to_fit();
+        initial_position.shrink_to_fit();
+        initial_velocity.shrink_to_fit();
         Ok(Model {
             nodes_per_edge: n,
             node_count,
