@@ -150,3 +150,65 @@ fn corner_trajectories_agree_under_quarter_turn_for_first_second() {
     }
     assert!(worst < 1e-9, "largest asymmetry {worst:.3e} relative");
 }
+
+/// A step far above the stability bound blows up; the run stops with a typed
+/// error that names the time, the element and a smaller step, and does not panic.
+#[test]
+fn too_large_a_step_stops_with_an_error_naming_time_element_and_step() {
+    let mut s = Scenario::default();
+    s.duration = 1.0;
+    s.integrator.dt = 2e-3;
+    let err = Simulation::new(&s).unwrap().run().unwrap_err();
+    match &err {
+        netcast_core::SimError::NonFinite { time_s, element, suggested_dt_s, .. } => {
+            assert!(*time_s > 0.0 && *time_s <= 1.0);
+            assert!(!element.is_empty());
+            assert!(*suggested_dt_s < 2e-3);
+        }
+        netcast_core::SimError::EnergyBudget { time_s, element, suggested_dt_s, closure_rel, bound } => {
+            assert!(*time_s > 0.0 && closure_rel.abs() > *bound);
+            assert!(element.contains("segment"));
+            assert!(*suggested_dt_s < 2e-3);
+        }
+        other => panic!("unexpected error {other}"),
+    }
+    let text = err.to_string();
+    assert!(text.contains("t = ") && text.contains("integrator.dt"), "{text}");
+}
+
+/// The keys that later commands, study plans and users' scripts rely on exist and
+/// are spelled so.
+#[test]
+fn documented_scenario_keys_exist() {
+    let mut s = Scenario::default();
+    for (k, v) in [
+        ("duration", "2.5"),
+        ("net.nodes_per_edge", "12"),
+        ("net.fold_factor", "0.2"),
+        ("belts.enabled", "false"),
+        ("belts.force", "12"),
+        ("belts.law", "paper"),
+        ("belts.law", "elastic-plastic"),
+        ("tether.enabled", "false"),
+        ("brake.force", "3"),
+        ("integrator.kind", "rk4"),
+        ("integrator.dt", "0"),
+        ("output.interval", "0.02"),
+    ] {
+        s.set(k, v).unwrap_or_else(|e| panic!("{k}: {e}"));
+    }
+    for class in ["mesh", "edge", "diagonal", "riser", "tether"] {
+        for (field, v) in
+            [("diameter", "0.002"), ("density", "1000"), ("youngs_modulus", "1e10"), ("damping_ratio", "0.2")]
+        {
+            let k = format!("threads.{class}.{field}");
+            s.set(&k, v).unwrap_or_else(|e| panic!("{k}: {e}"));
+        }
+    }
+    s.validate().unwrap();
+    assert_eq!(s.net.nodes_per_edge, 12);
+    assert_eq!(s.threads.riser.youngs_modulus, 1e10);
+    assert_eq!(s.integrator.kind, IntegratorKind::Rk4);
+    assert!(s.set("belts.law", "plastic").is_err());
+    assert!(s.set("threads.rope.diameter", "1").is_err());
+}
