@@ -1,0 +1,53 @@
+//! The one error type of netcast-study: every failure is a single clear message
+//! that names the file, and the plan key where there is one.
+
+use std::path::{Path, PathBuf};
+
+/// Why a study could not be run.
+#[derive(Debug, thiserror::Error)]
+pub enum Error {
+    /// A file could not be read.
+    #[error("cannot read {}: {message}", path.display())]
+    Read {
+        /// The file.
+        path: PathBuf,
+        /// The cause.
+        message: String,
+    },
+    /// The plan is not valid TOML, or a key or value does not fit the plan format.
+    #[error("plan {}: {message}", path.display())]
+    Plan {
+        /// The plan file.
+        path: PathBuf,
+        /// What is wrong, naming the key.
+        message: String,
+    },
+    /// An output could not be written.
+    #[error("cannot write {}: {message}", path.display())]
+    Write {
+        /// The file or folder.
+        path: PathBuf,
+        /// The cause.
+        message: String,
+    },
+    /// An output folder holds runs of another study, or shards that do not fit together.
+    #[error("{0}")]
+    Mismatch(String),
+    /// A `--shard` argument is not `K/N` with 1 <= K <= N.
+    #[error("--shard `{0}`: expected K/N with 1 <= K <= N, e.g. --shard 2/8")]
+    Shard(String),
+}
+
+impl Error {
+    /// A write error from any displayable cause.
+    pub fn write(path: &Path, cause: impl std::fmt::Display) -> Error {
+        Error::Write { path: path.to_path_buf(), message: cause.to_string() }
+    }
+    /// A read error from any displayable cause.
+    pub fn read(path: &Path, cause: impl std::fmt::Display) -> Error {
+        Error::Read { path: path.to_path_buf(), message: cause.to_string() }
+    }
+}
+
+/// The result type of netcast-study.
+pub type Result<T> = std::result::Result<T, Error>;

@@ -1,0 +1,336 @@
+//! The study figures, each as PNG and SVG, drawn with plotters. Text uses DejaVu
+//! Sans, embedded from `assets/fonts` (plotters is built without font discovery).
+
+use crate::error::{Error, Result};
+use plotters::coord::Shift;
+use plotters::prelude::*;
+use plotters::style::{register_font, FontStyle};
+use std::path::Path;
+use std::sync::Once;
+
+static DEJAVU_SANS: &[u8] = include_bytes!("../../../assets/fonts/DejaVuSans.ttf");
+const FONT: &str = "sans-serif";
+
+fn register_fonts() {
+    static ONCE: Once = Once::new();
+    ONCE.call_once(|| {
+        for style in [FontStyle::Normal, FontStyle::Bold] {
+            assert!(register_font(FONT, style, DEJAVU_SANS).is_ok(), "the embedded font is a valid TTF");
+        }
+    });
+}
+
+type DrawResult = std::result::Result<(), Box<dyn std::error::Error>>;
+
+const BLUE_: RGBColor = RGBColor(31, 119, 180);
+const RED_: RGBColor = RGBColor(214, 39, 40);
+const GREY_: RGBColor = RGBColor(170, 170, 170);
+
+/// Palette of series (Tableau 10).
+const PALETTE: [RGBColor; 8] = [
+    RGBColor(31, 119, 180),
+    RGBColor(214, 39, 40),
+    RGBColor(44, 160, 44),
+    RGBColor(148, 103, 189),
+    RGBColor(255, 127, 14),
+    RGBColor(140, 86, 75),
+    RGBColor(227, 119, 194),
+    RGBColor(23, 190, 207),
+];
+
+/// A file-name-safe form of a key or metric name.
+pub fn stem(name: &str) -> String {
+    name.chars().map(|c| if c.is_ascii_alphanumeric() || c == '_' || c == '-' { c } else { '_' }).collect()
+}
+
+/// Draws one figure twice, as `stem.png` and `stem.svg` in `dir`.
+macro_rules! png_and_svg {
+    ($dir:expr, $stem:expr, $size:expr, $draw:ident, $($arg:expr),*) => {{
+        register_fonts();
+        std::fs::create_dir_all($dir).map_err(|e| Error::write($dir, e))?;
+        let png = $dir.join(format!("{}.png", $stem));
+        {
+            let root = BitMapBackend::new(&png, $size).into_drawing_area();
+            $draw(&root, $($arg),*).map_err(|e| Error::write(&png, e))?;
+            root.present().map_err(|e| Error::write(&png, e))?;
+        }
+        let svg = $dir.join(format!("{}.svg", $stem));
+        {
+            let root = SVGBackend::new(&svg, $size).into_drawing_area();
+            $draw(&root, $($arg),*).map_err(|e| Error::write(&svg, e))?;
+            root.present().map_err(|e| Error::write(&svg, e))?;
+        }
+        Ok(())
+    }};
+}
+
+/// A padded span of values (never empty).
+fn span(values: impl Iterator<Item = f64>) -> (f64, f64) {
+    let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
+    for v in values.filter(|v| v.is_finite()) {
+        lo = lo.min(v);
+        hi = hi.max(v);
+    }
+    if !lo.is_finite() {
+        return (0.0, 1.0);
+    }
+    let pad = if hi > lo { 0.05 * (hi - lo) } else { 0.5 * lo.abs().max(1e-9) };
+    (lo - pad, hi + pad)
+}
+
+/// A scatter of `y` against `x`, one series per group (`(label, points)`).
+pub fn scatter(
+    dir: &Path,
+    stem: &str,
+    title: &str,
+    x: &str,
+    y: &str,
+    groups: &[(String, Vec<(f64, f64)>)],
+) -> Result<()> {
+    png_and_svg!(dir, stem, (900, 620), draw_scatter, title, x, y, groups)
+}
+
+fn draw_scatter<DB: DrawingBackend>(
+    root: &DrawingArea<DB, Shift>,
+    title: &str,
+    x: &str,
+    y: &str,
+    groups: &[(String, Vec<(f64, f64)>)],
+) -> DrawResult
+where
+    DB::ErrorType: 'static,
+{
+    {
+        root.fill(&WHITE)?;
+        let (x0, x1) = span(groups.iter().flat_map(|g| g.1.iter().map(|p| p.0)));
+        let (y0, y1) = span(groups.iter().flat_map(|g| g.1.iter().map(|p| p.1)));
+        let mut chart = ChartBuilder::on(root)
+            .caption(title, (FONT, 22))
+            .margin(14)
+            .x_label_area_size(48)
+            .y_label_area_size(80)
+            .build_cartesian_2d(x0..x1, y0..y1)?;
+        chart.configure_mesh().x_desc(x).y_desc(y).label_style((FONT, 15)).draw()?;
+        for (k, (label, pts)) in groups.iter().enumerate() {
+            let c = PALETTE[k % PALETTE.len()];
+            let s = chart.draw_series(pts.iter().map(|&p| Circle::new(p, 4, c.filled())))?;
+            if groups.len() > 1 {
+                s.label(label.as_str()).legend(move |(a, b)| Circle::new((a + 8, b), 4, c.filled()));
+            }
+        }
+        if groups.len() > 1 {
+            chart
+                .configure_series_labels()
+                .background_style(WHITE.mix(0.85))
+                .border_style(BLACK)
+                .label_font((FONT, 14))
+                .draw()?;
+        }
+        Ok(())
+    }
+}
+
+/// A colour from a perceptual map (viridis, by its anchors), t in [0, 1].
+fn viridis(t: f64) -> RGBColor {
+    const A: [(f64, f64, f64); 5] =
+        [(68.0, 1.0, 84.0), (59.0, 82.0, 139.0), (33.0, 145.0, 140.0), (94.0, 201.0, 98.0), (253.0, 231.0, 37.0)];
+    let t = if t.is_finite() { t.clamp(0.0, 1.0) } else { 0.0 };
+    let s = t * 4.0;
+    let i = (s.floor() as usize).min(3);
+    let f = s - i as f64;
+    let (a, b) = (A[i], A[i + 1]);
+    let m = |p: f64, q: f64| (p + (q - p) * f).round() as u8;
+    RGBColor(m(a.0, b.0), m(a.1, b.1), m(a.2, b.2))
+}
+
+/// A heat map of `values[i][j]` over the grid `xs[i]` x `ys[j]` (None: no value).
+pub fn heatmap(
+    dir: &Path,
+    stem: &str,
+    title: &str,
+    (xk, xs): (&str, &[f64]),
+    (yk, ys): (&str, &[f64]),
+    values: &[Vec<Option<f64>>],
+) -> Result<()> {
+    png_and_svg!(dir, stem, (900, 720), draw_heatmap, title, (xk, xs), (yk, ys), values)
+}
+
+fn draw_heatmap<DB: DrawingBackend>(
+    root: &DrawingArea<DB, Shift>,
+    title: &str,
+    (xk, xs): (&str, &[f64]),
+    (yk, ys): (&str, &[f64]),
+    values: &[Vec<Option<f64>>],
+) -> DrawResult
+where
+    DB::ErrorType: 'static,
+{
+    {
+        root.fill(&WHITE)?;
+        let (lo, hi) = span(values.iter().flatten().flatten().copied());
+        let (lo, hi) = (lo + (hi - lo) / 22.0, hi - (hi - lo) / 22.0); // undo the padding
+        let (nx, ny) = (xs.len(), ys.len());
+        let mut chart = ChartBuilder::on(root)
+            .caption(format!("{title}  (colour: {lo:.4} .. {hi:.4})"), (FONT, 20))
+            .margin(14)
+            .x_label_area_size(48)
+            .y_label_area_size(80)
+            .build_cartesian_2d(-0.5f64..nx as f64 - 0.5, -0.5f64..ny as f64 - 0.5)?;
+        // Cells are centred on whole numbers; label only those.
+        let fmt = |v: &[f64], p: &f64| {
+            let i = p.round();
+            if (p - i).abs() < 1e-9 && i >= 0.0 {
+                v.get(i as usize).map_or(String::new(), |x| format!("{x}"))
+            } else {
+                String::new()
+            }
+        };
+        chart
+            .configure_mesh()
+            .disable_mesh()
+            .x_desc(xk)
+            .y_desc(yk)
+            .x_labels(nx + 1)
+            .y_labels(ny + 1)
+            .x_label_formatter(&|p| fmt(xs, p))
+            .y_label_formatter(&|p| fmt(ys, p))
+            .label_style((FONT, 14))
+            .draw()?;
+        for i in 0..nx {
+            for j in 0..ny {
+                let (x, y) = (i as f64 - 0.5, j as f64 - 0.5);
+                match values[i][j] {
+                    Some(v) => {
+                        let t = if hi > lo { (v - lo) / (hi - lo) } else { 0.5 };
+                        chart.draw_series(std::iter::once(Rectangle::new(
+                            [(x, y), (x + 1.0, y + 1.0)],
+                            viridis(t).filled(),
+                        )))?;
+                        if nx <= 12 && ny <= 12 {
+                            let ink = if t > 0.6 { BLACK } else { WHITE };
+                            chart.draw_series(std::iter::once(Text::new(
+                                format!("{v:.3}"),
+                                (x + 0.25, y + 0.55),
+                                (FONT, 13).into_font().color(&ink),
+                            )))?;
+                        }
+                    }
+                    None => {
+                        chart.draw_series(std::iter::once(Rectangle::new(
+                            [(x, y), (x + 1.0, y + 1.0)],
+                            GREY_.filled(),
+                        )))?;
+                    }
+                }
+            }
+        }
+        Ok(())
+    }
+}
+
+/// A histogram of values with `bins` bins, with the quantiles marked.
+pub fn histogram(dir: &Path, stem: &str, title: &str, x: &str, values: &[f64], marks: &[(String, f64)]) -> Result<()> {
+    png_and_svg!(dir, stem, (900, 620), draw_histogram, title, x, values, marks)
+}
+
+fn draw_histogram<DB: DrawingBackend>(
+    root: &DrawingArea<DB, Shift>,
+    title: &str,
+    x: &str,
+    values: &[f64],
+    marks: &[(String, f64)],
+) -> DrawResult
+where
+    DB::ErrorType: 'static,
+{
+    {
+        root.fill(&WHITE)?;
+        let bins = ((values.len() as f64).sqrt().ceil() as usize).clamp(5, 40);
+        let (mut lo, mut hi) = span(values.iter().copied());
+        if values.len() > 1 {
+            let (a, b) = values.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &v| (a.min(v), b.max(v)));
+            if b > a {
+                (lo, hi) = (a, b);
+            }
+        }
+        let w = (hi - lo) / bins as f64;
+        let mut counts = vec![0usize; bins];
+        for &v in values {
+            let k = (((v - lo) / w).floor().max(0.0) as usize).min(bins - 1);
+            counts[k] += 1;
+        }
+        let top = *counts.iter().max().unwrap_or(&1) as f64 * 1.1 + 0.5;
+        let mut chart = ChartBuilder::on(root)
+            .caption(title, (FONT, 22))
+            .margin(14)
+            .x_label_area_size(48)
+            .y_label_area_size(60)
+            .build_cartesian_2d(lo..hi, 0f64..top)?;
+        chart.configure_mesh().x_desc(x).y_desc("runs").label_style((FONT, 15)).draw()?;
+        chart.draw_series(counts.iter().enumerate().map(|(k, &c)| {
+            let a = lo + w * k as f64;
+            Rectangle::new([(a, 0.0), (a + w, c as f64)], BLUE_.mix(0.7).filled())
+        }))?;
+        for (label, q) in marks {
+            chart.draw_series(std::iter::once(PathElement::new(vec![(*q, 0.0), (*q, top)], RED_.stroke_width(2))))?;
+            chart.draw_series(std::iter::once(Text::new(label.clone(), (*q, top * 0.97), (FONT, 13))))?;
+        }
+        Ok(())
+    }
+}
+
+/// The Pareto front: every feasible evaluation in grey, the front in red.
+pub fn pareto(
+    dir: &Path,
+    stem: &str,
+    title: &str,
+    x: &str,
+    y: &str,
+    all: &[(f64, f64)],
+    front: &[(f64, f64)],
+) -> Result<()> {
+    png_and_svg!(dir, stem, (900, 620), draw_pareto, title, x, y, all, front)
+}
+
+fn draw_pareto<DB: DrawingBackend>(
+    root: &DrawingArea<DB, Shift>,
+    title: &str,
+    x: &str,
+    y: &str,
+    all: &[(f64, f64)],
+    front: &[(f64, f64)],
+) -> DrawResult
+where
+    DB::ErrorType: 'static,
+{
+    {
+        root.fill(&WHITE)?;
+        let (x0, x1) = span(all.iter().chain(front).map(|p| p.0));
+        let (y0, y1) = span(all.iter().chain(front).map(|p| p.1));
+        let mut chart = ChartBuilder::on(root)
+            .caption(title, (FONT, 22))
+            .margin(14)
+            .x_label_area_size(48)
+            .y_label_area_size(80)
+            .build_cartesian_2d(x0..x1, y0..y1)?;
+        chart.configure_mesh().x_desc(x).y_desc(y).label_style((FONT, 15)).draw()?;
+        chart
+            .draw_series(all.iter().map(|&p| Circle::new(p, 3, GREY_.filled())))?
+            .label("evaluated (feasible)")
+            .legend(|(a, b)| Circle::new((a + 8, b), 3, GREY_.filled()));
+        let mut f = front.to_vec();
+        f.sort_by(|a, b| a.0.total_cmp(&b.0));
+        chart.draw_series(std::iter::once(PathElement::new(f.clone(), RED_.mix(0.5).stroke_width(1))))?;
+        chart
+            .draw_series(f.iter().map(|&p| Circle::new(p, 5, RED_.filled())))?
+            .label("Pareto set")
+            .legend(|(a, b)| Circle::new((a + 8, b), 5, RED_.filled()));
+        chart
+            .configure_series_labels()
+            .background_style(WHITE.mix(0.85))
+            .border_style(BLACK)
+            .label_font((FONT, 14))
+            .draw()?;
+        Ok(())
+    }
+}

@@ -1,0 +1,899 @@
+//! The plan file: what a study runs. See `docs/design-study.md` for the format.
+//!
+//! A plan is TOML. Every table refuses unknown keys, and every refusal names the
+//! key: a typo never silently does nothing.
+//!
+//! ```toml
+//! name = "belt force and brake force"
+//! base = "../scenarios/paper.toml"   # optional; relative to the plan; absent = reference
+//! metrics = ["effective_time_s", "peak_area_m2", "max_tension_n"]
+//!
+//! [set]                               # fixed overrides by dotted key
+//! duration = 2.5
+//! "net.nodes_per_edge" = 10
+//!
+//! [[parameter]]                       # a list ...
+//! key = "belts.force"
+//! values = [5, 10, 20]
+//!
+//! [[parameter]]                       # ... or a range
+//! key = "brake.force"
+//! min = 0.0
+//! max = 4.0
+//! count = 5                           # or step = 1.0
+//! ```
+//!
+//! `[sample] method = "lhs" | "sobol"` (with `count` and `seed`) samples the box
+//! `min..max` of the parameters instead of the grid. `[[dispersion]]` with
+//! `[monte_carlo]` draws random inputs; `[[variable]]`, `[[objective]]`,
+//! `[[constraint]]` and `[optimizer]` make an optimisation plan.
+
+use crate::error::{Error, Result};
+use crate::metrics;
+use crate::rng::Rng;
+use crate::sobol;
+use netcast_core::Scenario;
+use serde::{Deserialize, Serialize};
+use std::path::{Path, PathBuf};
+
+/// A study plan, as written.
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Plan {
+    /// A name for the study, shown in outputs.
+    #[serde(default)]
+    pub name: Option<String>,
+    /// The base scenario file, relative to the plan file; absent: the reference.
+    #[serde(default)]
+    pub base: Option<PathBuf>,
+    /// The metrics to keep: summary keys (`effective_time_s`), dotted paths
+    /// (`max_tension_n.mesh`, `energy.closure_rel`) or `max_tension_n`, the largest
+    /// tension of any thread class. Empty: [`metrics::DEFAULT_METRICS`].
+    #[serde(default)]
+    pub metrics: Vec<String>,
+    /// Fixed overrides of the base scenario, by dotted key.
+    #[serde(default)]
+    pub set: toml::Table,
+    /// Named cases: each one a set of overrides; an axis of the sweep (outermost).
+    #[serde(default)]
+    pub case: Vec<Case>,
+    /// The swept parameters.
+    #[serde(default)]
+    pub parameter: Vec<Parameter>,
+    /// How the parameters are sampled (default: the full grid).
+    #[serde(default)]
+    pub sample: Option<Sample>,
+    /// Random dispersions of the inputs (Monte Carlo).
+    #[serde(default)]
+    pub dispersion: Vec<Dispersion>,
+    /// Monte Carlo settings: how many draws, and the seed.
+    #[serde(default)]
+    pub monte_carlo: Option<MonteCarlo>,
+    /// Decision variables of an optimisation.
+    #[serde(default)]
+    pub variable: Vec<Variable>,
+    /// Objectives of an optimisation.
+    #[serde(default)]
+    pub objective: Vec<Objective>,
+    /// Constraints of an optimisation.
+    #[serde(default)]
+    pub constraint: Vec<Constraint>,
+    /// Optimiser settings.
+    #[serde(default)]
+    pub optimizer: Option<OptimizerConfig>,
+}
+
+/// A named case: a set of overrides applied on top of `[set]`.
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Case {
+    /// The case's name (the `case` column of results.csv).
+    pub name: String,
+    /// Its overrides, by dotted key.
+    #[serde(default)]
+    pub set: toml::Table,
+}
+
+/// One swept parameter.
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Parameter {
+    /// The dotted scenario key.
+    pub key: String,
+    /// Explicit values (numbers, strings or booleans).
+    #[serde(default)]
+    pub values: Option<Vec<toml::Value>>,
+    /// Lower end of a range or of the sampled box.
+    #[serde(default)]
+    pub min: Option<f64>,
+    /// Upper end of a range or of the sampled box.
+    #[serde(default)]
+    pub max: Option<f64>,
+    /// Number of evenly spaced values from min to max, both included.
+    #[serde(default)]
+    pub count: Option<usize>,
+    /// Spacing of values from min up to max.
+    #[serde(default)]
+    pub step: Option<f64>,
+}
+
+/// How the parameters are sampled.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Method {
+    /// Every combination of the parameters' values (the first parameter outermost).
+    Grid,
+    /// A Latin-hypercube sample of the box min..max.
+    Lhs,
+    /// The first `count` points of the Sobol sequence, scaled to the box min..max.
+    Sobol,
+}
+
+/// The `[sample]` table.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Sample {
+    /// Sampling method. Default `"grid"`.
+    #[serde(default = "default_method")]
+    pub method: Method,
+    /// Points to draw (lhs, sobol).
+    #[serde(default)]
+    pub count: Option<usize>,
+    /// Seed of the Latin hypercube. Default 0.
+    #[serde(default)]
+    pub seed: u64,
+}
+
+fn default_method() -> Method {
+    Method::Grid
+}
+
+/// A dispersion's distribution.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Distribution {
+    /// Normal: `sd`, and `mean` (default: the nominal value).
+    Normal,
+    /// Uniform: `min` and `max`, or `half_width` about the nominal value.
+    Uniform,
+}
+
+/// One random input of a Monte Carlo plan.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Dispersion {
+    /// The dotted scenario key; a final `*` stands for every pilot mass
+    /// (`pilots.speed.*` is four independent draws).
+    pub key: String,
+    /// The distribution.
+    pub distribution: Distribution,
+    /// Standard deviation (normal).
+    #[serde(default)]
+    pub sd: Option<f64>,
+    /// Mean (normal); default: the nominal value of the run.
+    #[serde(default)]
+    pub mean: Option<f64>,
+    /// Lower bound (uniform).
+    #[serde(default)]
+    pub min: Option<f64>,
+    /// Upper bound (uniform).
+    #[serde(default)]
+    pub max: Option<f64>,
+    /// Half width about the nominal value (uniform).
+    #[serde(default)]
+    pub half_width: Option<f64>,
+}
+
+/// The `[monte_carlo]` table.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct MonteCarlo {
+    /// Draws for each parameter point.
+    pub samples: usize,
+    /// Seed of the draws. Default 0.
+    #[serde(default)]
+    pub seed: u64,
+}
+
+/// One decision variable.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Variable {
+    /// The dotted scenario key.
+    pub key: String,
+    /// Lower bound.
+    pub min: f64,
+    /// Upper bound.
+    pub max: f64,
+}
+
+/// Whether an objective is maximised or minimised.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Sense {
+    /// Maximise.
+    Max,
+    /// Minimise.
+    Min,
+}
+
+/// One objective.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Objective {
+    /// The metric (see [`Plan::metrics`]).
+    pub metric: String,
+    /// `"max"` or `"min"`.
+    pub sense: Sense,
+}
+
+/// One constraint on a metric: `min <= metric <= max`.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Constraint {
+    /// The metric.
+    pub metric: String,
+    /// Lower bound.
+    #[serde(default)]
+    pub min: Option<f64>,
+    /// Upper bound.
+    #[serde(default)]
+    pub max: Option<f64>,
+}
+
+/// The `[optimizer]` table (NSGA-II).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct OptimizerConfig {
+    /// Population size (rounded up to even). Default 24.
+    #[serde(default = "default_population")]
+    pub population: usize,
+    /// Generations, the random start included: population x generations runs. Default 10.
+    #[serde(default = "default_generations")]
+    pub generations: usize,
+    /// Seed. Default 0.
+    #[serde(default)]
+    pub seed: u64,
+    /// SBX crossover probability per pair. Default 0.9.
+    #[serde(default = "default_crossover_probability")]
+    pub crossover_probability: f64,
+    /// SBX distribution index. Default 15.
+    #[serde(default = "default_crossover_eta")]
+    pub crossover_eta: f64,
+    /// Polynomial-mutation probability per variable. Default 1 / variables.
+    #[serde(default)]
+    pub mutation_probability: Option<f64>,
+    /// Polynomial-mutation distribution index. Default 20.
+    #[serde(default = "default_mutation_eta")]
+    pub mutation_eta: f64,
+}
+
+fn default_population() -> usize {
+    24
+}
+fn default_generations() -> usize {
+    10
+}
+fn default_crossover_probability() -> f64 {
+    0.9
+}
+fn default_crossover_eta() -> f64 {
+    15.0
+}
+fn default_mutation_eta() -> f64 {
+    20.0
+}
+
+impl Default for OptimizerConfig {
+    fn default() -> Self {
+        OptimizerConfig {
+            population: default_population(),
+            generations: default_generations(),
+            seed: 0,
+            crossover_probability: default_crossover_probability(),
+            crossover_eta: default_crossover_eta(),
+            mutation_probability: None,
+            mutation_eta: default_mutation_eta(),
+        }
+    }
+}
+
+/// One input of one run: a dotted key and its value.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Assignment {
+    /// The dotted scenario key (or `case` for a named case).
+    pub key: String,
+    /// The value.
+    pub value: toml::Value,
+}
+
+/// One run of a study, before it runs.
+#[derive(Clone, Debug, PartialEq)]
+pub struct RunSpec {
+    /// The run's number in the whole study (0-based), its order in results.csv.
+    pub index: usize,
+    /// The parameter point (case x grid/sample point) it belongs to.
+    pub point: usize,
+    /// Its inputs: case, parameters, then dispersions, in column order.
+    pub assignments: Vec<Assignment>,
+    /// Overrides applied before the assignments and not shown as columns (a case's `set`).
+    pub overrides: Vec<Assignment>,
+}
+
+/// The resolved run list of a sweep, with what the outputs need to know of its shape.
+#[derive(Clone, Debug)]
+pub struct RunList {
+    /// Every run, in order.
+    pub runs: Vec<RunSpec>,
+    /// The input columns of results.csv, in order.
+    pub columns: Vec<String>,
+    /// The columns that are swept parameters (not dispersions, not the case).
+    pub parameter_columns: Vec<String>,
+    /// The columns that are random dispersions.
+    pub dispersion_columns: Vec<String>,
+    /// Parameter points (cases x grid or sample points).
+    pub points: usize,
+    /// Monte Carlo draws per point (1 without dispersions).
+    pub samples: usize,
+    /// `(key_1, values_1, key_2, values_2)` when the parameters form a 2-D grid of numbers.
+    pub grid2: Option<(String, Vec<f64>, String, Vec<f64>)>,
+}
+
+/// A plan read from its file, with its base scenario resolved and `[set]` applied.
+#[derive(Clone, Debug)]
+pub struct LoadedPlan {
+    /// The plan file.
+    pub path: PathBuf,
+    /// The plan as written.
+    pub plan: Plan,
+    /// The base scenario with `[set]` applied, validated.
+    pub base: Scenario,
+    /// The metrics kept, resolved (defaults, objectives and constraints added).
+    pub metrics: Vec<String>,
+}
+
+/// The value as TOML text, for [`Scenario::set`]; floats keep every digit.
+pub fn toml_text(v: &toml::Value) -> String {
+    match v {
+        toml::Value::Float(f) => format!("{f:?}"),
+        toml::Value::Integer(i) => i.to_string(),
+        toml::Value::Boolean(b) => b.to_string(),
+        other => other.to_string(),
+    }
+}
+
+/// The value as a CSV cell: strings unquoted, floats with every digit.
+pub fn display(v: &toml::Value) -> String {
+    match v {
+        toml::Value::String(s) => s.clone(),
+        other => toml_text(other),
+    }
+}
+
+/// The value as a number, where it is one (booleans as 0 and 1).
+pub fn numeric(v: &toml::Value) -> Option<f64> {
+    match v {
+        toml::Value::Float(f) => Some(*f),
+        toml::Value::Integer(i) => Some(*i as f64),
+        toml::Value::Boolean(b) => Some(if *b { 1.0 } else { 0.0 }),
+        _ => None,
+    }
+}
+
+/// Flattens a table of overrides into `(dotted key, value)` pairs, in order.
+pub fn flatten(table: &toml::Table) -> Vec<(String, toml::Value)> {
+    fn walk(prefix: &str, t: &toml::Table, out: &mut Vec<(String, toml::Value)>) {
+        for (k, v) in t {
+            let key = if prefix.is_empty() { k.clone() } else { format!("{prefix}.{k}") };
+            match v {
+                toml::Value::Table(inner) => walk(&key, inner, out),
+                other => out.push((key, other.clone())),
+            }
+        }
+    }
+    let mut out = Vec::new();
+    walk("", table, &mut out);
+    out
+}
+
+/// The value of a dotted key in a scenario.
+pub fn get(scenario: &Scenario, key: &str) -> Option<toml::Value> {
+    let root = toml::Value::try_from(scenario).ok()?;
+    let mut v = &root;
+    for k in key.split('.') {
+        v = match v {
+            toml::Value::Table(t) => t.get(k)?,
+            toml::Value::Array(a) => a.get(k.parse::<usize>().ok()?)?,
+            _ => return None,
+        };
+    }
+    Some(v.clone())
+}
+
+/// Columns of results.csv that are not scenario keys.
+pub const PSEUDO_KEYS: [&str; 2] = ["case", "generation"];
+
+/// Applies a list of assignments to a scenario (skipping [`PSEUDO_KEYS`]).
+pub fn apply(scenario: &mut Scenario, assignments: &[Assignment]) -> std::result::Result<(), String> {
+    for a in assignments {
+        if PSEUDO_KEYS.contains(&a.key.as_str()) {
+            continue;
+        }
+        scenario.set(&a.key, &toml_text(&a.value)).map_err(|e| e.to_string())?;
+    }
+    Ok(())
+}
+
+impl Plan {
+    /// Parses a plan from its text; `path` names it in errors.
+    pub fn parse(text: &str, path: &Path) -> Result<Plan> {
+        toml::from_str::<Plan>(text)
+            .map_err(|e| Error::Plan { path: path.to_path_buf(), message: e.to_string().trim_end().to_string() })
+    }
+}
+
+impl LoadedPlan {
+    /// Reads a plan file, its base scenario, applies `[set]` and checks every key.
+    pub fn read(path: &Path) -> Result<LoadedPlan> {
+        let text = std::fs::read_to_string(path).map_err(|e| Error::read(path, e))?;
+        let plan = Plan::parse(&text, path)?;
+        LoadedPlan::from_plan(plan, path)
+    }
+
+    /// Resolves a parsed plan; `path` is where it came from (relative bases start there).
+    pub fn from_plan(plan: Plan, path: &Path) -> Result<LoadedPlan> {
+        let err = |message: String| Error::Plan { path: path.to_path_buf(), message };
+        let mut base = match &plan.base {
+            None => Scenario::default(),
+            Some(b) => {
+                let file = path.parent().unwrap_or(Path::new(".")).join(b);
+                let text =
+                    std::fs::read_to_string(&file).map_err(|e| err(format!("`base` = {}: {e}", file.display())))?;
+                toml::from_str::<Scenario>(&text)
+                    .map_err(|e| err(format!("`base` = {}: {}", file.display(), e.to_string().trim_end())))?
+            }
+        };
+        for (k, v) in flatten(&plan.set) {
+            base.set(&k, &toml_text(&v)).map_err(|e| err(format!("[set] `{k}`: {e}")))?;
+        }
+        base.validate().map_err(|e| err(format!("the base scenario with [set] applied is invalid: {e}")))?;
+        let mut names: Vec<String> = Vec::new();
+        for (i, c) in plan.case.iter().enumerate() {
+            if c.name.is_empty() || names.contains(&c.name) {
+                return Err(err(format!("case[{i}].name `{}`: names must be non-empty and distinct", c.name)));
+            }
+            names.push(c.name.clone());
+            let mut s = base.clone();
+            for (k, v) in flatten(&c.set) {
+                s.set(&k, &toml_text(&v)).map_err(|e| err(format!("case[{i}] (`{}`) set `{k}`: {e}", c.name)))?;
+            }
+        }
+        let mut seen: Vec<&str> = Vec::new();
+        for (i, p) in plan.parameter.iter().enumerate() {
+            if seen.contains(&p.key.as_str()) {
+                return Err(err(format!("parameter[{i}].key `{}` is swept twice", p.key)));
+            }
+            seen.push(&p.key);
+            check_key(&base, &p.key, &p.values.as_ref().and_then(|v| v.first().cloned()))
+                .map_err(|m| err(format!("parameter[{i}].key: {m}")))?;
+        }
+        for (i, d) in plan.dispersion.iter().enumerate() {
+            for key in dispersion_keys(&d.key) {
+                check_key(&base, &key, &None).map_err(|m| err(format!("dispersion[{i}].key: {m}")))?;
+                if get(&base, &key).as_ref().and_then(numeric).is_none() {
+                    return Err(err(format!("dispersion[{i}].key `{key}` is not a number")));
+                }
+            }
+            d.check().map_err(|m| err(format!("dispersion[{i}] (`{}`): {m}", d.key)))?;
+        }
+        if !plan.dispersion.is_empty() && plan.monte_carlo.is_none() {
+            return Err(err("[[dispersion]] needs a [monte_carlo] table with `samples`".into()));
+        }
+        if let Some(mc) = &plan.monte_carlo {
+            if mc.samples == 0 {
+                return Err(err("monte_carlo.samples must be at least 1".into()));
+            }
+        }
+        for (i, v) in plan.variable.iter().enumerate() {
+            check_key(&base, &v.key, &None).map_err(|m| err(format!("variable[{i}].key: {m}")))?;
+            if !(v.min.is_finite() && v.max.is_finite() && v.min < v.max) {
+                return Err(err(format!("variable[{i}] (`{}`): needs finite min < max", v.key)));
+            }
+        }
+        for (i, c) in plan.constraint.iter().enumerate() {
+            if c.min.is_none() && c.max.is_none() {
+                return Err(err(format!("constraint[{i}] (`{}`): give `min`, `max` or both", c.metric)));
+            }
+        }
+        if let Some(o) = &plan.optimizer {
+            if o.population < 4 || o.generations < 1 {
+                return Err(err("optimizer: population must be at least 4 and generations at least 1".into()));
+            }
+            if !(0.0..=1.0).contains(&o.crossover_probability)
+                || o.mutation_probability.is_some_and(|p| !(0.0..=1.0).contains(&p))
+            {
+                return Err(err("optimizer: probabilities must lie in [0, 1]".into()));
+            }
+        }
+        let mut metrics: Vec<String> = if plan.metrics.is_empty() {
+            metrics::DEFAULT_METRICS.iter().map(|s| s.to_string()).collect()
+        } else {
+            plan.metrics.clone()
+        };
+        for m in plan.objective.iter().map(|o| &o.metric).chain(plan.constraint.iter().map(|c| &c.metric)) {
+            if !metrics.contains(m) {
+                metrics.push(m.clone());
+            }
+        }
+        for (i, m) in metrics.iter().enumerate() {
+            metrics::check(m).map_err(|e| err(format!("metric `{m}` (metrics[{i}] or an objective): {e}")))?;
+        }
+        Ok(LoadedPlan { path: path.to_path_buf(), plan, base, metrics })
+    }
+
+    /// The run list of a sweep: cases x (grid or sample) x Monte Carlo draws.
+    pub fn sweep_runs(&self) -> Result<RunList> {
+        let err = |message: String| Error::Plan { path: self.path.clone(), message };
+        let p = &self.plan;
+        if !p.variable.is_empty() || !p.objective.is_empty() || p.optimizer.is_some() {
+            return Err(err(
+                "this plan has [[variable]], [[objective]] or [optimizer]: run it with `optimize`, not `sweep`".into(),
+            ));
+        }
+        let method = p.sample.as_ref().map_or(Method::Grid, |s| s.method);
+        // Parameter points, each a list of values in parameter order.
+        let points: Vec<Vec<toml::Value>> = match method {
+            Method::Grid => {
+                let axes: Vec<Vec<toml::Value>> = p
+                    .parameter
+                    .iter()
+                    .enumerate()
+                    .map(|(i, q)| q.grid_values().map_err(|m| err(format!("parameter[{i}] (`{}`): {m}", q.key))))
+                    .collect::<Result<_>>()?;
+                let mut pts: Vec<Vec<toml::Value>> = vec![Vec::new()];
+                for axis in &axes {
+                    pts = pts
+                        .iter()
+                        .flat_map(|pt| {
+                            axis.iter().map(move |v| {
+                                let mut q = pt.clone();
+                                q.push(v.clone());
+                                q
+                            })
+                        })
+                        .collect();
+                }
+                pts
+            }
+            Method::Lhs | Method::Sobol => {
+                let s = p.sample.as_ref().expect("method given");
+                let n =
+                    s.count.filter(|&n| n > 0).ok_or_else(|| err("sample.count: give the number of points".into()))?;
+                let mut boxes = Vec::new();
+                for (i, q) in p.parameter.iter().enumerate() {
+                    match (q.min, q.max, &q.values, q.count, q.step) {
+                        (Some(lo), Some(hi), None, None, None) if lo.is_finite() && hi.is_finite() && lo < hi => {
+                            boxes.push((lo, hi))
+                        }
+                        _ => return Err(err(format!(
+                            "parameter[{i}] (`{}`): a {} sample needs `min` < `max` only (no values, count or step)",
+                            q.key,
+                            if method == Method::Lhs { "lhs" } else { "sobol" }
+                        ))),
+                    }
+                }
+                if boxes.is_empty() {
+                    return Err(err("[sample]: an lhs or sobol sample needs at least one [[parameter]]".into()));
+                }
+                let unit = if method == Method::Lhs {
+                    latin_hypercube(n, boxes.len(), s.seed)
+                } else {
+                    sobol::sobol(n, boxes.len()).map_err(|m| err(format!("[sample]: {m}")))?
+                };
+                unit.iter()
+                    .map(|u| {
+                        u.iter().zip(&boxes).map(|(&x, &(lo, hi))| toml::Value::Float(lo + (hi - lo) * x)).collect()
+                    })
+                    .collect()
+            }
+        };
+        let grid2 = if method == Method::Grid && p.parameter.len() == 2 && p.case.is_empty() {
+            let a = p.parameter[0].grid_values().ok().map(|v| v.iter().filter_map(numeric).collect::<Vec<_>>());
+            let b = p.parameter[1].grid_values().ok().map(|v| v.iter().filter_map(numeric).collect::<Vec<_>>());
+            match (a, b) {
+                (Some(a), Some(b))
+                    if a.len() > 1
+                        && b.len() > 1
+                        && Some(a.len()) == p.parameter[0].grid_values().ok().map(|v| v.len())
+                        && Some(b.len()) == p.parameter[1].grid_values().ok().map(|v| v.len()) =>
+                {
+                    Some((p.parameter[0].key.clone(), a, p.parameter[1].key.clone(), b))
+                }
+                _ => None,
+            }
+        } else {
+            None
+        };
+        // Monte Carlo draws: all drawn now, in run order, from the seed alone.
+        let (samples, draw_keys, draws) = self.draws();
+        let cases: Vec<Option<&Case>> = if p.case.is_empty() { vec![None] } else { p.case.iter().map(Some).collect() };
+        let mut columns = Vec::new();
+        if !p.case.is_empty() {
+            columns.push("case".to_string());
+        }
+        let parameter_columns: Vec<String> = p.parameter.iter().map(|q| q.key.clone()).collect();
+        columns.extend(parameter_columns.iter().cloned());
+        columns.extend(draw_keys.iter().cloned());
+        let mut runs = Vec::new();
+        let mut point = 0;
+        for case in &cases {
+            for values in &points {
+                let mut nominal = self.base.clone();
+                let mut head = Vec::new();
+                let mut overrides = Vec::new();
+                if let Some(c) = case {
+                    head.push(Assignment { key: "case".into(), value: toml::Value::String(c.name.clone()) });
+                    for (k, v) in flatten(&c.set) {
+                        nominal.set(&k, &toml_text(&v)).expect("checked at load");
+                        overrides.push(Assignment { key: k, value: v });
+                    }
+                }
+                for (q, v) in p.parameter.iter().zip(values) {
+                    head.push(Assignment { key: q.key.clone(), value: v.clone() });
+                    // A value of the wrong type is a failed run later, not a plan error.
+                    let _ = nominal.set(&q.key, &toml_text(v));
+                }
+                for s in 0..samples {
+                    let mut assignments = head.clone();
+                    for (j, key) in draw_keys.iter().enumerate() {
+                        let (d, z) = &draws[s][j];
+                        let nominal_value = get(&nominal, key).as_ref().and_then(numeric).unwrap_or(0.0);
+                        assignments.push(Assignment {
+                            key: key.clone(),
+                            value: toml::Value::Float(d.value(nominal_value, *z)),
+                        });
+                    }
+                    runs.push(RunSpec { index: runs.len(), point, assignments, overrides: overrides.clone() });
+                }
+                point += 1;
+            }
+        }
+        Ok(RunList { runs, columns, parameter_columns, dispersion_columns: draw_keys, points: point, samples, grid2 })
+    }
+
+    /// The Monte Carlo draws: `(samples, keys, draws[sample][key])`, each draw a unit
+    /// variate (standard normal or uniform in [0, 1)) with its dispersion.
+    fn draws(&self) -> (usize, Vec<String>, Vec<Vec<(Dispersion, f64)>>) {
+        let p = &self.plan;
+        let Some(mc) = &p.monte_carlo else { return (1, Vec::new(), vec![Vec::new()]) };
+        let mut keys = Vec::new();
+        let mut which = Vec::new();
+        for d in &p.dispersion {
+            for k in dispersion_keys(&d.key) {
+                keys.push(k);
+                which.push(d.clone());
+            }
+        }
+        let mut rng = Rng::new(mc.seed);
+        let draws = (0..mc.samples)
+            .map(|_| {
+                which
+                    .iter()
+                    .map(|d| {
+                        let z = match d.distribution {
+                            Distribution::Normal => rng.normal(),
+                            Distribution::Uniform => rng.uniform(),
+                        };
+                        (d.clone(), z)
+                    })
+                    .collect()
+            })
+            .collect();
+        (mc.samples, keys, draws)
+    }
+}
+
+/// Expands `pilots.speed.*` into the four pilot keys.
+pub fn dispersion_keys(key: &str) -> Vec<String> {
+    match key.strip_suffix(".*") {
+        Some(stem) => (0..netcast_core::scenario::PILOT_COUNT).map(|i| format!("{stem}.{i}")).collect(),
+        None => vec![key.to_string()],
+    }
+}
+
+/// Checks that a key names a scenario field (with a sample value where one is known).
+fn check_key(base: &Scenario, key: &str, value: &Option<toml::Value>) -> std::result::Result<(), String> {
+    let mut s = base.clone();
+    let current = get(base, key).ok_or_else(|| {
+        let e = s.set(key, "0").err().map(|e| e.to_string()).unwrap_or_else(|| format!("unknown key `{key}`"));
+        format!("`{key}`: {e}")
+    })?;
+    if matches!(current, toml::Value::Table(_)) {
+        return Err(format!("`{key}` is a table of settings, not one setting"));
+    }
+    if let Some(v) = value {
+        s.set(key, &toml_text(v)).map_err(|e| format!("`{key}` = {}: {e}", toml_text(v)))?;
+    }
+    Ok(())
+}
+
+impl Parameter {
+    /// The values of a grid axis: `values`, or `min..max` by `count` or `step`.
+    pub fn grid_values(&self) -> std::result::Result<Vec<toml::Value>, String> {
+        match (&self.values, self.min, self.max, self.count, self.step) {
+            (Some(v), None, None, None, None) => {
+                if v.is_empty() {
+                    Err("`values` is empty".into())
+                } else {
+                    Ok(v.clone())
+                }
+            }
+            (None, Some(lo), Some(hi), Some(n), None) => {
+                if !(lo.is_finite() && hi.is_finite() && lo <= hi) || n == 0 || (n == 1 && lo != hi) {
+                    return Err("needs finite `min` <= `max` and `count` >= 2 (or 1 with min = max)".into());
+                }
+                Ok((0..n)
+                    .map(|i| {
+                        let x = if n == 1 {
+                            lo
+                        } else if i == n - 1 {
+                            hi
+                        } else {
+                            lo + (hi - lo) * i as f64 / (n - 1) as f64
+                        };
+                        toml::Value::Float(x)
+                    })
+                    .collect())
+            }
+            (None, Some(lo), Some(hi), None, Some(step)) => {
+                if !(lo.is_finite() && hi.is_finite() && lo <= hi && step.is_finite() && step > 0.0) {
+                    return Err("needs finite `min` <= `max` and `step` > 0".into());
+                }
+                let n = ((hi - lo) / step + 1e-9).floor() as usize + 1;
+                if n > 1_000_000 {
+                    return Err(format!("{n} values: too many"));
+                }
+                Ok((0..n).map(|i| toml::Value::Float(lo + step * i as f64)).collect())
+            }
+            _ => Err("give either `values = [...]`, or `min`, `max` and one of `count` or `step`".into()),
+        }
+    }
+}
+
+impl Dispersion {
+    fn check(&self) -> std::result::Result<(), String> {
+        let finite = |x: Option<f64>| x.is_none_or(|v| v.is_finite());
+        if !(finite(self.sd) && finite(self.mean) && finite(self.min) && finite(self.max) && finite(self.half_width)) {
+            return Err("values must be finite".into());
+        }
+        match self.distribution {
+            Distribution::Normal => match (self.sd, self.min, self.max, self.half_width) {
+                (Some(sd), None, None, None) if sd >= 0.0 => Ok(()),
+                _ => Err("a normal dispersion takes `sd` >= 0 and optionally `mean`".into()),
+            },
+            Distribution::Uniform => match (self.sd, self.mean, self.min, self.max, self.half_width) {
+                (None, None, Some(lo), Some(hi), None) if lo <= hi => Ok(()),
+                (None, None, None, None, Some(h)) if h >= 0.0 => Ok(()),
+                _ => Err("a uniform dispersion takes `min` <= `max`, or `half_width` >= 0".into()),
+            },
+        }
+    }
+
+    /// The drawn value from a unit variate `z` (standard normal, or uniform in [0, 1)).
+    pub fn value(&self, nominal: f64, z: f64) -> f64 {
+        match self.distribution {
+            Distribution::Normal => self.mean.unwrap_or(nominal) + self.sd.unwrap_or(0.0) * z,
+            Distribution::Uniform => match (self.min, self.max) {
+                (Some(lo), Some(hi)) => lo + (hi - lo) * z,
+                _ => {
+                    let h = self.half_width.unwrap_or(0.0);
+                    nominal - h + 2.0 * h * z
+                }
+            },
+        }
+    }
+}
+
+/// A Latin-hypercube sample of `n` points in [0, 1)^d: in each dimension every one of
+/// the n strata holds exactly one point, placed at random within it.
+pub fn latin_hypercube(n: usize, d: usize, seed: u64) -> Vec<Vec<f64>> {
+    let mut rng = Rng::new(seed);
+    let perms: Vec<Vec<usize>> = (0..d).map(|_| rng.permutation(n)).collect();
+    (0..n).map(|i| (0..d).map(|j| (perms[j][i] as f64 + rng.uniform()) / n as f64).collect()).collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn load(text: &str) -> Result<LoadedPlan> {
+        LoadedPlan::from_plan(Plan::parse(text, Path::new("t.toml"))?, Path::new("t.toml"))
+    }
+
+    #[test]
+    fn unknown_keys_are_named() {
+        let e = load("[[parameter]]\nkey = \"belts.force\"\nvaluez = [1]\n").unwrap_err().to_string();
+        assert!(e.contains("valuez") && e.contains("line 3"), "{e}");
+        let e = load("[[parameter]]\nkey = \"belts.forse\"\nvalues = [1]\n").unwrap_err().to_string();
+        assert!(e.contains("parameter[0].key") && e.contains("belts.forse"), "{e}");
+        let e = load("[set]\n\"net.nodes_per_edgee\" = 4\n").unwrap_err().to_string();
+        assert!(e.contains("[set] `net.nodes_per_edgee`"), "{e}");
+        let e = load("metrics = [\"efective_time_s\"]\n").unwrap_err().to_string();
+        assert!(e.contains("efective_time_s"), "{e}");
+        let e = load("[optimizer]\npopulaton = 4\n").unwrap_err().to_string();
+        assert!(e.contains("populaton"), "{e}");
+    }
+
+    #[test]
+    fn grid_is_the_product_first_parameter_outermost() {
+        let p = load(
+            "[set]\nnet.nodes_per_edge = 4\n[[parameter]]\nkey = \"belts.force\"\nvalues = [5, 10]\n\
+             [[parameter]]\nkey = \"brake.force\"\nmin = 0.0\nmax = 1.0\ncount = 3\n",
+        )
+        .unwrap();
+        assert_eq!(p.base.net.nodes_per_edge, 4);
+        let l = p.sweep_runs().unwrap();
+        assert_eq!(l.runs.len(), 6);
+        let cell = |r: usize, c: usize| display(&l.runs[r].assignments[c].value);
+        assert_eq!((cell(0, 0), cell(0, 1)), ("5".into(), "0.0".into()));
+        assert_eq!((cell(1, 0), cell(1, 1)), ("5".into(), "0.5".into()));
+        assert_eq!((cell(5, 0), cell(5, 1)), ("10".into(), "1.0".into()));
+        assert!(l.grid2.is_some());
+    }
+
+    #[test]
+    fn step_ranges_include_the_end() {
+        let q = Parameter { key: "x".into(), min: Some(0.0), max: Some(1.0), step: Some(0.25), ..Default::default() };
+        assert_eq!(q.grid_values().unwrap().len(), 5);
+    }
+
+    #[test]
+    fn latin_hypercube_is_stratified() {
+        let p = latin_hypercube(10, 3, 5);
+        for j in 0..3 {
+            let mut cells: Vec<usize> = p.iter().map(|q| (q[j] * 10.0) as usize).collect();
+            cells.sort();
+            assert_eq!(cells, (0..10).collect::<Vec<_>>());
+        }
+        assert_eq!(p, latin_hypercube(10, 3, 5));
+        assert_ne!(p, latin_hypercube(10, 3, 6));
+    }
+
+    #[test]
+    fn dispersions_expand_per_pilot_and_are_seeded() {
+        let text = "[monte_carlo]\nsamples = 5\nseed = 9\n[[dispersion]]\nkey = \"pilots.speed.*\"\n\
+                    distribution = \"normal\"\nsd = 0.5\n[[dispersion]]\nkey = \"pilots.angle.2\"\n\
+                    distribution = \"uniform\"\nhalf_width = 2.0\n";
+        let l = load(text).unwrap().sweep_runs().unwrap();
+        assert_eq!(l.runs.len(), 5);
+        assert_eq!(l.columns.len(), 5);
+        assert_eq!(l.columns[0], "pilots.speed.0");
+        let again = load(text).unwrap().sweep_runs().unwrap();
+        assert_eq!(l.runs, again.runs);
+        for r in &l.runs {
+            let a = numeric(&r.assignments[4].value).unwrap();
+            assert!((43.0..47.0).contains(&a));
+        }
+        let e = load("[[dispersion]]\nkey = \"pilots.speed.0\"\ndistribution = \"normal\"\nsd = 1\n").unwrap_err();
+        assert!(e.to_string().contains("[monte_carlo]"));
+    }
+
+    #[test]
+    fn sobol_and_lhs_fill_the_box() {
+        let text =
+            "[sample]\nmethod = \"sobol\"\ncount = 8\n[[parameter]]\nkey = \"belts.force\"\nmin = 2.0\nmax = 18.0\n";
+        let l = load(text).unwrap().sweep_runs().unwrap();
+        let xs: Vec<f64> = l.runs.iter().map(|r| numeric(&r.assignments[0].value).unwrap()).collect();
+        assert_eq!(xs, vec![2.0, 10.0, 14.0, 6.0, 8.0, 16.0, 12.0, 4.0]);
+    }
+
+    #[test]
+    fn cases_are_an_axis() {
+        let text = "[[case]]\nname = \"no-control\"\nset = { \"belts.enabled\" = false, \"brake.force\" = 0.0 }\n\
+                    [[case]]\nname = \"paper\"\n[[parameter]]\nkey = \"duration\"\nvalues = [0.1, 0.2]\n";
+        let l = load(text).unwrap().sweep_runs().unwrap();
+        assert_eq!(l.runs.len(), 4);
+        assert_eq!(l.columns, vec!["case", "duration"]);
+        assert_eq!(display(&l.runs[2].assignments[0].value), "paper");
+    }
+}

@@ -1,0 +1,150 @@
+//! One run's result on disk: `runs/r000012.json`, written atomically (a temporary
+//! file, fsync, rename, fsync of the folder) the moment the run ends, so that a
+//! killed study loses no finished run and never leaves half a record.
+
+use crate::error::{Error, Result};
+use crate::plan::{toml_text, Assignment, RunSpec};
+use serde::{Deserialize, Serialize};
+use std::io::Write;
+use std::path::{Path, PathBuf};
+
+/// How a run ended.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Status {
+    /// It ran to its end.
+    Ok,
+    /// Its inputs were refused (an unknown key, a wrong type, a value out of range).
+    Invalid,
+    /// The simulation stopped early (a blow-up, a broken energy budget) or panicked.
+    Failed,
+}
+
+impl Status {
+    /// The word written in results.csv.
+    pub fn word(self) -> &'static str {
+        match self {
+            Status::Ok => "ok",
+            Status::Invalid => "invalid",
+            Status::Failed => "failed",
+        }
+    }
+}
+
+/// The stored result of one run.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct RunRecord {
+    /// The run's number in the study.
+    pub index: usize,
+    /// Fingerprint of everything that determines the run (base scenario and inputs).
+    pub fingerprint: String,
+    /// The inputs, as `[key, TOML text]`, in column order.
+    pub inputs: Vec<(String, String)>,
+    /// How it ended.
+    pub status: Status,
+    /// The error, when it did not end well.
+    pub error: Option<String>,
+    /// The run's summary (`netcast_core::Summary` as JSON), when it ended well.
+    pub summary: Option<serde_json::Value>,
+    /// Wall time of the run, s (not part of results.csv, which must not vary).
+    pub wall_s: f64,
+}
+
+/// FNV-1a, 64 bits: a stable fingerprint (not a cryptographic one).
+pub fn fnv1a(bytes: &[u8]) -> u64 {
+    let mut h: u64 = 0xcbf2_9ce4_8422_2325;
+    for &b in bytes {
+        h ^= b as u64;
+        h = h.wrapping_mul(0x0000_0100_0000_01b3);
+    }
+    h
+}
+
+/// The inputs of a run as `[key, TOML text]`.
+pub fn inputs(assignments: &[Assignment]) -> Vec<(String, String)> {
+    assignments.iter().map(|a| (a.key.clone(), toml_text(&a.value))).collect()
+}
+
+/// The fingerprint of a run: its base scenario (as JSON) and all its inputs.
+pub fn fingerprint(base_json: &str, spec: &RunSpec) -> String {
+    let mut text = String::from(base_json);
+    for a in spec.overrides.iter().chain(&spec.assignments) {
+        text.push('\n');
+        text.push_str(&a.key);
+        text.push('=');
+        text.push_str(&toml_text(&a.value));
+    }
+    format!("{:016x}", fnv1a(text.as_bytes()))
+}
+
+/// The file of run `index` in a runs folder.
+pub fn path_of(runs: &Path, index: usize) -> PathBuf {
+    runs.join(format!("r{index:06}.json"))
+}
+
+/// Writes bytes to `path` atomically: temporary file in the same folder, fsync,
+/// rename, fsync of the folder.
+pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<()> {
+    let dir = path.parent().unwrap_or(Path::new("."));
+    let name = path.file_name().and_then(|n| n.to_str()).unwrap_or("file");
+    let tmp = dir.join(format!(".tmp-{}-{name}", std::process::id()));
+    let mut f = std::fs::File::create(&tmp).map_err(|e| Error::write(&tmp, e))?;
+    f.write_all(bytes).map_err(|e| Error::write(&tmp, e))?;
+    f.sync_all().map_err(|e| Error::write(&tmp, e))?;
+    drop(f);
+    std::fs::rename(&tmp, path).map_err(|e| Error::write(path, e))?;
+    if let Ok(d) = std::fs::File::open(dir) {
+        let _ = d.sync_all();
+    }
+    Ok(())
+}
+
+impl RunRecord {
+    /// Stores the record in a runs folder.
+    pub fn store(&self, runs: &Path) -> Result<()> {
+        let path = path_of(runs, self.index);
+        let json = serde_json::to_vec_pretty(self).map_err(|e| Error::write(&path, e))?;
+        write_atomic(&path, &json)
+    }
+
+    /// Reads run `index` from a runs folder: `None` when absent or unreadable (an
+    /// unreadable record is run again).
+    pub fn load(runs: &Path, index: usize) -> Option<RunRecord> {
+        let text = std::fs::read(path_of(runs, index)).ok()?;
+        serde_json::from_slice(&text).ok().filter(|r: &RunRecord| r.index == index)
+    }
+
+    /// Every record in a runs folder, by index.
+    pub fn load_all(runs: &Path) -> Result<std::collections::BTreeMap<usize, RunRecord>> {
+        let mut out = std::collections::BTreeMap::new();
+        let Ok(entries) = std::fs::read_dir(runs) else { return Ok(out) };
+        for e in entries {
+            let e = e.map_err(|e| Error::read(runs, e))?;
+            let name = e.file_name().to_string_lossy().to_string();
+            let Some(ix) = name.strip_prefix('r').and_then(|n| n.strip_suffix(".json")).and_then(|n| n.parse().ok())
+            else {
+                continue;
+            };
+            if let Some(r) = RunRecord::load(runs, ix) {
+                out.insert(ix, r);
+            }
+        }
+        Ok(out)
+    }
+
+    /// A metric of this run, when it ended well and the metric is a number.
+    pub fn metric(&self, name: &str) -> Option<f64> {
+        self.summary.as_ref().and_then(|s| crate::metrics::value(s, name))
+    }
+}
+
+/// Removes temporary files that a killed process left in a folder.
+pub fn clean_temporaries(dir: &Path) {
+    if let Ok(entries) = std::fs::read_dir(dir) {
+        for e in entries.flatten() {
+            if e.file_name().to_string_lossy().starts_with(".tmp-") {
+                let _ = std::fs::remove_file(e.path());
+            }
+        }
+    }
+}
