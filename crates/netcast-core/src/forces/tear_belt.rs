@@ -92,7 +92,7 @@ impl BeltLengths {
 /// let law = BeltLaw::ElasticPlastic;
 /// assert_eq!(belt_force(law, &b, 0.05, 1.0, 0.0), 5.0);     // elastic
 /// assert_eq!(belt_force(law, &b, 0.5, 1.0, 0.5), 10.0);     // tearing at f
-/// assert_eq!(belt_force(law, &b, 0.45, -1.0, 0.5), 5.0);    // unloading elastically
+/// assert!((belt_force(law, &b, 0.45, -1.0, 0.5) - 5.0).abs() < 1e-12); // unloading elastically
 /// assert_eq!(belt_force(law, &b, 0.3, 1.0, 0.5), 0.0);      // slack below the torn length
 /// assert_eq!(belt_force(law, &b, 0.5, 1.0, 1.0), 0.0);      // broken for good
 /// ```
