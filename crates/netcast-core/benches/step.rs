@@ -5,7 +5,7 @@
 use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion, Throughput};
 use netcast_core::forces::brake::BrakeLaw;
 use netcast_core::forces::environment::Vacuum;
-use netcast_core::forces::{evaluate, Evaluation};
+use netcast_core::forces::{Evaluation, ForceModel};
 use netcast_core::{Scenario, Simulation};
 
 fn sized(n: usize) -> Scenario {
@@ -28,7 +28,8 @@ fn force_and_step(c: &mut Criterion) {
         let mut out = Evaluation::new(&model);
         group.throughput(Throughput::Elements(model.links.len() as u64));
         group.bench_with_input(BenchmarkId::from_parameter(n), &n, |b, _| {
-            b.iter(|| evaluate(&model, &brake, &Vacuum, &state, 0.0, &state.position, &state.velocity, &mut out))
+            let forces = ForceModel { model: &model, brake: &brake, environment: &Vacuum };
+            b.iter(|| forces.evaluate(&state, 0.0, &state.position, &state.velocity, &mut out))
         });
     }
     group.finish();

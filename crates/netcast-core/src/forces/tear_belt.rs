@@ -111,9 +111,7 @@ pub fn belt_force(law: BeltLaw, b: &BeltLengths, e: f64, edot: f64, e_max: f64) 
         }
         BeltLaw::Paper => {
             let torn = e_max.max(e) >= b.l1;
-            if !torn {
-                b.envelope(e)
-            } else if edot > 0.0 && e >= b.l1 {
+            if !torn || (edot > 0.0 && e >= b.l1) {
                 b.envelope(e)
             } else {
                 0.0

@@ -1,5 +1,5 @@
 //! Time integration: one file per scheme, all calling the one force path
-//! [`crate::forces::evaluate`] through [`ForceModel`].
+//! [`ForceModel::evaluate`].
 //!
 //! A stepper advances a [`State`] by `dt`. It receives the evaluation at the
 //! current committed state and leaves in its place the evaluation at the new
@@ -12,29 +12,8 @@
 pub mod rk4;
 pub mod verlet;
 
-use crate::forces::brake::BrakeLaw;
-use crate::forces::environment::Environment;
-use crate::forces::{evaluate, Evaluation};
-use crate::model::Model;
+use crate::forces::{Evaluation, ForceModel};
 use crate::state::State;
-use glam::DVec3;
-
-/// The model with its control and environment laws: what a force evaluation needs.
-pub struct ForceModel<'a> {
-    /// The net.
-    pub model: &'a Model,
-    /// The tether brake.
-    pub brake: &'a BrakeLaw,
-    /// The surroundings.
-    pub environment: &'a dyn Environment,
-}
-
-impl ForceModel<'_> {
-    /// Evaluates all forces at a trial state (see [`crate::forces::evaluate`]).
-    pub fn evaluate(&self, state: &State, time: f64, position: &[DVec3], velocity: &[DVec3], out: &mut Evaluation) {
-        evaluate(self.model, self.brake, self.environment, state, time, position, velocity, out);
-    }
-}
 
 /// A time-stepping scheme.
 pub trait TimeStepper: Send {

@@ -2,8 +2,9 @@
 //! evaluations a step (the first reused from the end of the previous step). Not
 //! symplectic; kept as an independent cross-check of [`super::verlet`].
 
-use super::{ForceModel, TimeStepper};
+use super::TimeStepper;
 use crate::forces::Evaluation;
+use crate::forces::ForceModel;
 use crate::state::State;
 use glam::DVec3;
 

@@ -13,8 +13,9 @@
 //! second order (Groot and Warren's modified velocity Verlet with lambda = 1).
 //! Without damping it is the plain symplectic velocity Verlet.
 
-use super::{ForceModel, TimeStepper};
+use super::TimeStepper;
 use crate::forces::Evaluation;
+use crate::forces::ForceModel;
 use crate::state::State;
 use glam::DVec3;
 

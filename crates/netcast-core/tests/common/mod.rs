@@ -6,8 +6,9 @@ use glam::DVec3;
 use netcast_core::forces::brake::BrakeLaw;
 use netcast_core::forces::environment::Vacuum;
 use netcast_core::forces::Evaluation;
+use netcast_core::forces::ForceModel;
 use netcast_core::integrate::verlet::VelocityVerlet;
-use netcast_core::integrate::{ForceModel, TimeStepper};
+use netcast_core::integrate::TimeStepper;
 use netcast_core::model::{LinkSet, Model};
 use netcast_core::State;
 
