@@ -575,11 +575,13 @@ impl LoadedPlan {
                         (Some(lo), Some(hi), None, None, None) if lo.is_finite() && hi.is_finite() && lo < hi => {
                             boxes.push((lo, hi))
                         }
-                        _ => return Err(err(format!(
+                        _ => {
+                            return Err(err(format!(
                             "parameter[{i}] (`{}`): a {} sample needs `min` < `max` only (no values, count or step)",
                             q.key,
                             if method == Method::Lhs { "lhs" } else { "sobol" }
-                        ))),
+                        )))
+                        }
                     }
                 }
                 if boxes.is_empty() {
