@@ -221,38 +221,78 @@ pub struct Model {
     pub net_node_count: usize,
     /// Design area A_d, m^2.
     pub design_area: f64,
-    /// For each node, its incident links as (link index, sign): force on the node is
-    /// `sign * link_force[link]`. Fixed order, so sums are deterministic. CSR offsets.
-    pub incidence_offsets: Vec<u32>,
-    /// CSR entries of [`Model::incidence_offsets`]: link index with its sign in bit 31.
-    pub incidence: Vec<u32>,
-    /// Same as `incidence` for belts.
-    pub belt_incidence_offsets: Vec<u32>,
-    /// CSR entries for belts.
-    pub belt_incidence: Vec<u32>,
+    /// The order in which the force pass visits the links.
+    pub schedule: LinkSchedule,
 }
 
-/// Bit that marks "this node is the link's second end" in incidence entries.
-pub const SECOND_END: u32 = 1 << 31;
+/// Node blocks of a model with many links (see [`LinkSchedule`]); fixed, so that
+/// the order of every sum is the same on any thread count.
+pub const NODE_BLOCKS: usize = 16;
 
-fn csr(node_count: usize, a: &[u32], b: &[u32]) -> (Vec<u32>, Vec<u32>) {
-    let mut count = vec![0u32; node_count + 1];
-    for (&i, &j) in a.iter().zip(b) {
-        count[i as usize + 1] += 1;
-        count[j as usize + 1] += 1;
+/// How the links are laid out for the force pass.
+///
+/// The node index space is cut into contiguous blocks. The links are stored block
+/// by block: first those whose two ends lie in block 0, then block 1, ..., and last
+/// the boundary links, whose ends lie in different blocks. The force pass adds the
+/// links of each block to that block's nodes, the blocks in parallel (they touch
+/// disjoint nodes), then the boundary links in order. So every node sums its links
+/// in one fixed order, whatever the number of threads. A model with fewer than
+/// [`crate::forces::PARALLEL_MIN`] links has one block and no boundary links.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct LinkSchedule {
+    /// Node range `[start, end)` of each block.
+    pub node_ranges: Vec<(u32, u32)>,
+    /// Range `[start, end)` of the links interior to each block.
+    pub link_ranges: Vec<(u32, u32)>,
+    /// Range `[start, end)` of the boundary links (the last ones).
+    pub boundary: (u32, u32),
+}
+
+impl LinkSchedule {
+    /// Orders `links` into blocks of the `node_count` nodes and returns the schedule
+    /// and, for each old link index, its new index.
+    fn arrange(node_count: usize, links: &mut LinkSet) -> (LinkSchedule, Vec<u32>) {
+        let blocks = if links.len() >= crate::forces::PARALLEL_MIN { NODE_BLOCKS.min(node_count) } else { 1 };
+        let size = node_count.div_ceil(blocks);
+        let block_of = |i: u32| (i as usize / size).min(blocks - 1);
+        let key: Vec<usize> = (0..links.len())
+            .map(|l| {
+                let (ba, bb) = (block_of(links.a[l]), block_of(links.b[l]));
+                if ba == bb {
+                    ba
+                } else {
+                    blocks
+                }
+            })
+            .collect();
+        let mut order: Vec<usize> = (0..links.len()).collect();
+        order.sort_by_key(|&l| key[l]); // stable: keeps the build order within a block
+        let mut new_index = vec![0u32; links.len()];
+        for (new, &old) in order.iter().enumerate() {
+            new_index[old] = new as u32;
+        }
+        let permute = |v: &mut Vec<u32>| *v = order.iter().map(|&l| v[l]).collect();
+        permute(&mut links.a);
+        permute(&mut links.b);
+        for v in [&mut links.rest_length, &mut links.stiffness, &mut links.damping] {
+            *v = order.iter().map(|&l| v[l]).collect();
+        }
+        links.class = order.iter().map(|&l| links.class[l]).collect();
+        let mut link_ranges = Vec::with_capacity(blocks);
+        let mut start = 0usize;
+        for b in 0..=blocks {
+            let end = start + key.iter().filter(|&&k| k == b).count();
+            if b < blocks {
+                link_ranges.push((start as u32, end as u32));
+            } else {
+                let node_ranges =
+                    (0..blocks).map(|k| ((k * size) as u32, ((k + 1) * size).min(node_count) as u32)).collect();
+                return (LinkSchedule { node_ranges, link_ranges, boundary: (start as u32, end as u32) }, new_index);
+            }
+            start = end;
+        }
+        unreachable!("the loop returns at the boundary block")
     }
-    for k in 0..node_count {
-        count[k + 1] += count[k];
-    }
-    let mut fill = count.clone();
-    let mut entries = vec![0u32; 2 * a.len()];
-    for (l, (&i, &j)) in a.iter().zip(b).enumerate() {
-        entries[fill[i as usize] as usize] = l as u32;
-        fill[i as usize] += 1;
-        entries[fill[j as usize] as usize] = l as u32 | SECOND_END;
-        fill[j as usize] += 1;
-    }
-    (count, entries)
 }
 
 impl Model {
@@ -414,8 +454,11 @@ impl Model {
             perimeter.push(mesh(0, j) as u32);
         }
 
-        let (incidence_offsets, incidence) = csr(node_count, &links.a, &links.b);
-        let (belt_incidence_offsets, belt_incidence) = csr(node_count, &belts.a, &belts.b);
+        let (schedule, new_index) = LinkSchedule::arrange(node_count, &mut links);
+        let tether = tether.map(|mut t| {
+            t.links = t.links.iter().map(|&l| new_index[l as usize]).collect();
+            t
+        });
         // The sets were grown by pushing: give back the spare capacity.
         for v in [&mut links.rest_length, &mut links.stiffness, &mut links.damping] {
             v.shrink_to_fit();
@@ -444,21 +487,19 @@ impl Model {
             perimeter,
             net_node_count,
             design_area: s.net.design_area,
-            incidence_offsets,
-            incidence,
-            belt_incidence_offsets,
-            belt_incidence,
+            schedule,
         })
     }
 
     /// A free-form lumped-mass system of point masses (kg) joined by `links`: no
     /// net sheet, belts, tether or pilots. For analytic tests and custom structures;
     /// its spread area is zero and every node counts in the centre of mass.
-    pub fn from_parts(mass: Vec<f64>, position: Vec<DVec3>, velocity: Vec<DVec3>, links: LinkSet) -> Model {
+    /// The links keep their order unless there are enough of them to be split into
+    /// blocks ([`LinkSchedule`]).
+    pub fn from_parts(mass: Vec<f64>, position: Vec<DVec3>, velocity: Vec<DVec3>, mut links: LinkSet) -> Model {
         let node_count = mass.len();
         assert!(position.len() == node_count && velocity.len() == node_count, "one position and velocity per mass");
-        let (incidence_offsets, incidence) = csr(node_count, &links.a, &links.b);
-        let (belt_incidence_offsets, belt_incidence) = csr(node_count, &[], &[]);
+        let (schedule, _) = LinkSchedule::arrange(node_count, &mut links);
         Model {
             nodes_per_edge: 0,
             node_count,
@@ -476,11 +517,13 @@ impl Model {
             perimeter: Vec::new(),
             net_node_count: node_count,
             design_area: 1.0,
-            incidence_offsets,
-            incidence,
-            belt_incidence_offsets,
-            belt_incidence,
+            schedule,
         }
+    }
+
+    /// Length of link `l` at the given positions, m.
+    pub fn link_length(&self, l: usize, position: &[DVec3]) -> f64 {
+        (position[self.links.b[l] as usize] - position[self.links.a[l] as usize]).length()
     }
 
     /// Index of mesh node `(i, j)`.

@@ -445,7 +445,7 @@ impl Simulation {
                     break; // N is the launcher end: the tether is fully out.
                 }
                 let link = t.links[r] as usize;
-                if self.current.links[link].length <= t.segment_length {
+                if self.model.link_length(link, &self.state.position) <= t.segment_length {
                     break;
                 }
                 let n = t.nodes[r + 1] as usize;
@@ -487,8 +487,12 @@ impl Simulation {
     pub fn energy(&self) -> EnergyBudget {
         let links = &self.model.links;
         let mut u = 0.0;
-        for (l, s) in self.current.links.iter().enumerate() {
-            u += elastic_energy(s.length, links.rest_length[l], links.stiffness[l]);
+        for l in 0..links.len() {
+            u += elastic_energy(
+                self.model.link_length(l, &self.state.position),
+                links.rest_length[l],
+                links.stiffness[l],
+            );
         }
         let mut ub = 0.0;
         let law = self.model.belt_params.law;
@@ -536,8 +540,8 @@ impl Simulation {
         }
         if energy.closure_rel.abs() > self.scenario.integrator.max_energy_error {
             let links = &self.model.links;
-            let (worst, _) = self.current.links.iter().enumerate().fold((0, f64::MIN), |acc, (l, s)| {
-                let strain = s.length / links.rest_length[l] - 1.0;
+            let (worst, _) = (0..links.len()).fold((0, f64::MIN), |acc, l| {
+                let strain = self.model.link_length(l, &self.state.position) / links.rest_length[l] - 1.0;
                 if strain > acc.1 {
                     (l, strain)
                 } else {

@@ -26,7 +26,7 @@ fn tension_only_segment_has_half_period_taut_phase_and_never_pushes() {
     let mut prev_len = l0;
     for n in 1..=60000 {
         s.step(dt);
-        let len = s.current.links[0].length;
+        let len = s.model.link_length(0, &s.state.position);
         let t = n as f64 * dt;
         if slack_at.is_none() && n > 10 && len <= l0 {
             // Interpolate the crossing of l0 between the two steps.
@@ -34,7 +34,7 @@ fn tension_only_segment_has_half_period_taut_phase_and_never_pushes() {
         }
         if slack_at.is_some() {
             // Slack: no tension at all, and the masses coast.
-            assert_eq!(s.current.links[0].tension, 0.0, "a slack thread pulls at t = {t}");
+            assert_eq!(s.current.tension[0], 0.0, "a slack thread pulls at t = {t}");
             assert!(s.current.force.iter().all(|f| *f == DVec3::ZERO), "a slack thread pushes at t = {t}");
         }
         prev_len = len;
@@ -157,14 +157,15 @@ fn verlet_energy_error_is_second_order_while_threads_stay_taut() {
         let mut s = Stepper::new(vec![1.0, mass, 1.0], pos, vel, links, &[0, 2]);
         let energy = |s: &Stepper| {
             let kin = 0.5 * mass * s.state.velocity[1].length_squared();
-            let el: f64 = s.current.links.iter().map(|l| 0.5 * k * (l.length - l0).max(0.0).powi(2)).sum();
+            let el: f64 =
+                (0..2).map(|l| 0.5 * k * (s.model.link_length(l, &s.state.position) - l0).max(0.0).powi(2)).sum();
             kin + el
         };
         let e0 = energy(&s);
         let mut worst = 0.0f64;
         for _ in 0..(0.5 / dt) as usize {
             s.step(dt);
-            assert!(s.current.links.iter().all(|l| l.tension > 0.0), "both threads stay taut");
+            assert!(s.current.tension.iter().all(|&t| t > 0.0), "both threads stay taut");
             worst = worst.max((energy(&s) / e0 - 1.0).abs());
         }
         worst

@@ -14,16 +14,16 @@ fn node_is_released_exactly_when_distance_passes_l0() {
     while !sim.is_finished() {
         let before = sim.state().payout.released;
         let t = sim.model().tether.clone().unwrap();
-        let len_before = sim.evaluation().links[t.links[before] as usize].length;
+        let len_before = sim.model().link_length(t.links[before] as usize, &sim.state().position);
         sim.step().unwrap();
         let after = sim.state().payout.released;
         if after > before {
             assert_eq!(after, before + 1, "one node per step at this speed");
-            let len = sim.evaluation().links[t.links[before] as usize].length;
+            let len = sim.model().link_length(t.links[before] as usize, &sim.state().position);
             assert!(len_before <= l0 && len > l0, "released at {len} m (was {len_before} m)");
             released += 1;
         } else {
-            let len = sim.evaluation().links[t.links[before] as usize].length;
+            let len = sim.model().link_length(t.links[before] as usize, &sim.state().position);
             assert!(len <= l0, "segment at {len} m > l0 but not released");
         }
         // The paid-out mass equals the paid-out length times the linear density.

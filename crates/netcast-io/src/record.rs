@@ -135,7 +135,7 @@ impl Observer for Recorder<'_> {
             let file = format!("vtk/frame_{:05}.vtp", self.row);
             if self.error.is_none() {
                 let path = self.dir.join(&file);
-                let tensions: Vec<f64> = f.evaluation.links.iter().map(|s| s.tension).collect();
+                let tensions: Vec<f64> = f.evaluation.tension.clone();
                 if let Err(e) = write_vtp(
                     &path,
                     &self.topology,

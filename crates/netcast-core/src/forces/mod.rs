@@ -2,31 +2,30 @@
 //!
 //! [`ForceModel::evaluate`] computes, for a trial state (positions, velocities) with the
 //! committed history (belts, payout), the force on every node:
-//! `F_i = sum(threads) + sum(belts) + brake + environment` (N). It runs in two
-//! passes that are each independent per element: first every link and belt (its
-//! tension), then every node (the sum of its incident elements, in the model's fixed
-//! incidence order). The partition of work among threads never changes the order
-//! of any sum, so results are bit-identical on any thread count.
+//! `F_i = sum(threads) + sum(belts) + brake + environment` (N). Each thread segment
+//! is evaluated once and added to its two end nodes, in the order of the model's
+//! [`crate::model::LinkSchedule`]: the blocks of nodes in parallel (their links
+//! touch disjoint nodes), then the links between blocks. The partition is fixed by
+//! the model, never by the thread count, so every sum is taken in the same order
+//! and results are bit-identical on any number of threads.
 
 pub mod brake;
 pub mod environment;
 pub mod tear_belt;
 pub mod thread;
 
-use crate::model::{Model, SECOND_END};
+use crate::model::{LinkSet, Model};
 use crate::state::State;
 use brake::BrakeLaw;
 use environment::Environment;
 use glam::DVec3;
 use rayon::prelude::*;
 use tear_belt::{belt_force, BeltLengths};
-use thread::{segment_tension, SegmentTension};
+use thread::segment_tension;
 
-/// Element count from which a pass runs in parallel (below it, rayon's overhead
-/// exceeds the work). The results are identical either way.
+/// Link count from which a model's force pass is split into blocks that run in
+/// parallel (below it, rayon's overhead exceeds the work).
 pub const PARALLEL_MIN: usize = 8192;
-/// Smallest chunk a rayon task takes.
-const CHUNK: usize = 2048;
 
 /// Everything one force evaluation produces; reused from step to step.
 #[derive(Clone, Debug, Default)]
@@ -37,8 +36,8 @@ pub struct Evaluation {
     pub damping_force: Vec<DVec3>,
     /// Largest thread tension in each class ([`crate::ThreadClass`] order), N.
     pub max_tension: [f64; 5],
-    /// Each link's tension and geometry.
-    pub links: Vec<SegmentTension>,
+    /// Each link's tension T, N.
+    pub tension: Vec<f64>,
     /// Each belt's force magnitude S, N.
     pub belt_force: Vec<f64>,
     /// Each belt's elongation e, m.
@@ -60,7 +59,7 @@ impl Evaluation {
             force: vec![DVec3::ZERO; model.node_count],
             damping_force: vec![DVec3::ZERO; model.node_count],
             max_tension: [0.0; 5],
-            links: vec![SegmentTension::default(); model.links.len()],
+            tension: vec![0.0; model.links.len()],
             belt_force: vec![0.0; model.belts.len()],
             belt_elongation: vec![0.0; model.belts.len()],
             belt_vector: vec![DVec3::ZERO; model.belts.len()],
@@ -71,23 +70,47 @@ impl Evaluation {
     }
 }
 
-/// Runs `f(first_index, chunk)` over fixed chunks of `out`, in parallel when the
-/// slice is long, and combines the chunks' results with `join`. The chunks do not
-/// depend on the thread count, and `join` must be exact in any order (a maximum).
-fn chunked<T: Send, R>(
-    out: &mut [T],
-    identity: R,
-    f: impl Fn(usize, &mut [T]) -> R + Sync + Send,
-    join: impl Fn(R, R) -> R + Sync + Send,
-) -> R
-where
-    R: Copy + Send + Sync,
-{
-    if out.len() >= PARALLEL_MIN {
-        out.par_chunks_mut(CHUNK).enumerate().map(|(c, chunk)| f(c * CHUNK, chunk)).reduce(|| identity, &join)
-    } else {
-        f(0, out)
+/// Evaluates the links `range` and adds their forces to the nodes: `force` and
+/// `damping` hold the nodes from `node_start` on, `tension` the links of `range`.
+/// Returns the largest tension in each class.
+#[allow(clippy::too_many_arguments)]
+#[inline]
+fn add_links(
+    links: &LinkSet,
+    range: (u32, u32),
+    node_start: usize,
+    position: &[DVec3],
+    velocity: &[DVec3],
+    force: &mut [DVec3],
+    damping: &mut [DVec3],
+    tension: &mut [f64],
+) -> [f64; 5] {
+    let mut max = [0.0f64; 5];
+    for (t, l) in tension.iter_mut().zip(range.0 as usize..range.1 as usize) {
+        let (a, b) = (links.a[l] as usize, links.b[l] as usize);
+        let s = segment_tension(
+            position[a],
+            position[b],
+            velocity[a],
+            velocity[b],
+            links.rest_length[l],
+            links.stiffness[l],
+            links.damping[l],
+        );
+        *t = s.tension;
+        if s.tension == 0.0 && s.damping_tension == 0.0 {
+            continue; // slack
+        }
+        let c = links.class[l] as usize;
+        max[c] = max[c].max(s.tension);
+        let (f, d) = (s.direction * s.tension, s.direction * s.damping_tension);
+        let (a, b) = (a - node_start, b - node_start);
+        force[a] += f;
+        force[b] -= f;
+        damping[a] += d;
+        damping[b] -= d;
     }
+    max
 }
 
 /// Per-belt lengths.
@@ -115,30 +138,44 @@ impl ForceModel<'_> {
         let (model, brake, environment) = (self.model, self.brake, self.environment);
 
         let links = &model.links;
-        out.max_tension = chunked(
-            &mut out.links,
-            [0.0f64; 5],
-            |first, chunk| {
-                let mut max = [0.0f64; 5];
-                for (k, o) in chunk.iter_mut().enumerate() {
-                    let l = first + k;
-                    let (a, b) = (links.a[l] as usize, links.b[l] as usize);
-                    *o = segment_tension(
-                        position[a],
-                        position[b],
-                        velocity[a],
-                        velocity[b],
-                        links.rest_length[l],
-                        links.stiffness[l],
-                        links.damping[l],
-                    );
-                    let c = links.class[l] as usize;
-                    max[c] = max[c].max(o.tension);
-                }
-                max
-            },
-            |a, b| std::array::from_fn(|c| a[c].max(b[c])),
+        let sched = &model.schedule;
+        // The blocks: each owns its nodes' forces and its links' tensions.
+        let mut tasks = Vec::with_capacity(sched.node_ranges.len());
+        {
+            let (mut force, mut damping) = (&mut out.force[..], &mut out.damping_force[..]);
+            let mut tension = &mut out.tension[..];
+            for (&(n0, n1), &(l0, l1)) in sched.node_ranges.iter().zip(&sched.link_ranges) {
+                let (f, rest_f) = std::mem::take(&mut force).split_at_mut((n1 - n0) as usize);
+                let (d, rest_d) = std::mem::take(&mut damping).split_at_mut((n1 - n0) as usize);
+                let (t, rest_t) = std::mem::take(&mut tension).split_at_mut((l1 - l0) as usize);
+                (force, damping, tension) = (rest_f, rest_d, rest_t);
+                tasks.push((n0 as usize, (l0, l1), f, d, t));
+            }
+        }
+        let block = |(n0, range, f, d, t): (usize, (u32, u32), &mut [DVec3], &mut [DVec3], &mut [f64])| {
+            f.fill(DVec3::ZERO);
+            d.fill(DVec3::ZERO);
+            add_links(links, range, n0, position, velocity, f, d, t)
+        };
+        let join = |a: [f64; 5], b: [f64; 5]| -> [f64; 5] { std::array::from_fn(|c| a[c].max(b[c])) };
+        let max = if tasks.len() > 1 {
+            tasks.into_par_iter().map(block).reduce(|| [0.0; 5], join)
+        } else {
+            tasks.into_iter().map(block).fold([0.0; 5], join)
+        };
+        let (b0, b1) = sched.boundary;
+        let boundary = add_links(
+            links,
+            sched.boundary,
+            0,
+            position,
+            velocity,
+            &mut out.force,
+            &mut out.damping_force,
+            &mut out.tension[b0 as usize..b1 as usize],
         );
+        out.max_tension = join(max, boundary);
+        // Belts, in order.
         let belts = &model.belts;
         let law = model.belt_params.law;
         for k in 0..belts.len() {
@@ -152,46 +189,8 @@ impl ForceModel<'_> {
             out.belt_force[k] = s;
             out.belt_elongation[k] = e;
             out.belt_vector[k] = dir * s;
-        }
-        let link_eval = &out.links;
-        let belt_vec = &out.belt_vector;
-        let gather = |first: usize, force: &mut [DVec3], damping: &mut [DVec3]| {
-            for (k, (fo, fd)) in force.iter_mut().zip(damping.iter_mut()).enumerate() {
-                let i = first + k;
-                let (mut f, mut d) = (DVec3::ZERO, DVec3::ZERO);
-                let (s, e) = (model.incidence_offsets[i] as usize, model.incidence_offsets[i + 1] as usize);
-                for &entry in &model.incidence[s..e] {
-                    let link = &link_eval[(entry & !SECOND_END) as usize];
-                    let (fl, dl) = (link.direction * link.tension, link.direction * link.damping_tension);
-                    if entry & SECOND_END == 0 {
-                        f += fl;
-                        d += dl;
-                    } else {
-                        f -= fl;
-                        d -= dl;
-                    }
-                }
-                let (s, e) = (model.belt_incidence_offsets[i] as usize, model.belt_incidence_offsets[i + 1] as usize);
-                for &entry in &model.belt_incidence[s..e] {
-                    let k = (entry & !SECOND_END) as usize;
-                    if entry & SECOND_END == 0 {
-                        f += belt_vec[k];
-                    } else {
-                        f -= belt_vec[k];
-                    }
-                }
-                *fo = f;
-                *fd = d;
-            }
-        };
-        if out.force.len() >= PARALLEL_MIN {
-            out.force
-                .par_chunks_mut(CHUNK)
-                .zip(out.damping_force.par_chunks_mut(CHUNK))
-                .enumerate()
-                .for_each(|(c, (f, d))| gather(c * CHUNK, f, d));
-        } else {
-            gather(0, &mut out.force, &mut out.damping_force);
+            out.force[a] += dir * s;
+            out.force[b] -= dir * s;
         }
         out.spread_area = crate::metrics::area::spread_area(position, &model.perimeter);
         out.brake = None;
