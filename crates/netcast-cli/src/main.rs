@@ -44,6 +44,65 @@ enum Command {
     Check(CheckArgs),
     /// Measure speed and memory at the standard net sizes, and the paper comparison's wall time.
     Bench(BenchArgs),
+    /// Run a design-study sweep from a plan (lists, ranges, Latin hypercube, Sobol, Monte
+    /// Carlo; see docs/design-study.md); `netcast sweep merge DIR... --out DIR` joins shards.
+    Sweep(SweepArgs),
+    /// Optimise the controls of a plan with NSGA-II (multi-objective, with constraints).
+    Optimize(OptimizeArgs),
+}
+
+#[derive(Args)]
+#[command(args_conflicts_with_subcommands = true, subcommand_negates_reqs = true)]
+struct SweepArgs {
+    #[command(subcommand)]
+    merge: Option<SweepCommand>,
+    /// Study plan (TOML).
+    #[arg(required = true)]
+    plan: Option<PathBuf>,
+    /// Output folder; the same command again resumes it, skipping the runs it has.
+    #[arg(long, value_name = "DIR", required = true)]
+    out: Option<PathBuf>,
+    /// Run only slice K of N (runs i with i mod N = K - 1), e.g. --shard 3/16.
+    #[arg(long, value_name = "K/N")]
+    shard: Option<String>,
+    #[command(flatten)]
+    study: StudyOptions,
+}
+
+#[derive(Subcommand)]
+enum SweepCommand {
+    /// Join the slices of a sweep (folders of --shard K/N runs) into the whole study.
+    Merge {
+        /// The slice folders.
+        #[arg(required = true, num_args = 1..)]
+        dirs: Vec<PathBuf>,
+        /// Output folder.
+        #[arg(long, value_name = "DIR")]
+        out: PathBuf,
+        #[command(flatten)]
+        study: StudyOptions,
+    },
+}
+
+#[derive(Args)]
+struct StudyOptions {
+    /// Run at most N new runs, then stop (exit code 3; the same command goes on).
+    #[arg(long, value_name = "N")]
+    limit: Option<usize>,
+    /// Write no figures.
+    #[arg(long)]
+    no_figures: bool,
+}
+
+#[derive(Args)]
+struct OptimizeArgs {
+    /// Study plan (TOML) with [[variable]], [[objective]] and [optimizer].
+    plan: PathBuf,
+    /// Output folder; the same command again resumes it.
+    #[arg(long, value_name = "DIR")]
+    out: PathBuf,
+    #[command(flatten)]
+    study: StudyOptions,
 }
 
 #[derive(Args)]
@@ -177,7 +236,27 @@ fn run(cli: Cli) -> Result<(), Error> {
             .expect("the global pool is built once, before any parallel work");
     }
     let quiet = cli.quiet;
+    let options = |s: &StudyOptions| netcast_study::Options {
+        threads: cli.threads.map(usize::from),
+        limit: s.limit,
+        quiet,
+        no_figures: s.no_figures,
+        shard: None,
+    };
     match cli.command {
+        Command::Sweep(SweepArgs { merge: Some(SweepCommand::Merge { dirs, out, study: s }), .. }) => {
+            study(Ok(netcast_study::cli::Command::Merge { dirs, out, options: options(&s) }))
+        }
+        Command::Sweep(a) => {
+            study(a.shard.as_deref().map(str::parse).transpose().map(|shard| netcast_study::cli::Command::Sweep {
+                plan: a.plan.expect("clap requires the plan"),
+                out: a.out.expect("clap requires --out"),
+                options: netcast_study::Options { shard, ..options(&a.study) },
+            }))
+        }
+        Command::Optimize(a) => {
+            study(Ok(netcast_study::cli::Command::Optimize { plan: a.plan, out: a.out, options: options(&a.study) }))
+        }
         Command::Paper(a) => {
             let base = scenario_file::load(None, &a.overrides.set)?;
             let cases = case::paper_cases(&base);
@@ -298,6 +377,18 @@ fn finish(staging: Staging, cases: &[CaseResult], quiet: bool) -> Result<(), Err
         println!("wrote {} (see report.md)", dir.display());
     }
     Ok(())
+}
+
+/// Runs a design-study command (netcast-study); its errors end the program here.
+fn study(cmd: netcast_study::Result<netcast_study::cli::Command>) -> Result<(), Error> {
+    match cmd.and_then(|c| netcast_study::cli::execute(&c)) {
+        Ok(0) => Ok(()),
+        Ok(code) => std::process::exit(code),
+        Err(e) => {
+            eprintln!("error: {e}");
+            std::process::exit(1)
+        }
+    }
 }
 
 /// A case name from a file name.

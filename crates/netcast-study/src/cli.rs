@@ -113,6 +113,13 @@ pub fn parse(args: &[String]) -> Result<Command> {
     }
 }
 
+/// A closing line on stderr, unless quiet.
+fn say(options: &Options, line: String) {
+    if !options.quiet {
+        eprintln!("{line}");
+    }
+}
+
 /// Runs a command; returns the process exit code (0: done; 3: stopped by --limit
 /// before the end, resumable).
 pub fn execute(cmd: &Command) -> Result<i32> {
@@ -120,30 +127,36 @@ pub fn execute(cmd: &Command) -> Result<i32> {
         Command::Sweep { plan, out, options } => {
             let plan = LoadedPlan::read(plan)?;
             let o = run_sweep(&plan, out, options)?;
-            eprintln!(
-                "sweep {}: {} of {} runs done ({} reused, {} run now): {} ok, {} invalid, {} failed; {}",
-                if o.complete { "complete" } else { "stopped" },
-                o.ok + o.invalid + o.failed,
-                o.selected,
-                o.reused,
-                o.ran,
-                o.ok,
-                o.invalid,
-                o.failed,
-                out.join("results.csv").display()
+            say(
+                options,
+                format!(
+                    "sweep {}: {} of {} runs done ({} reused, {} run now): {} ok, {} invalid, {} failed; {}",
+                    if o.complete { "complete" } else { "stopped" },
+                    o.ok + o.invalid + o.failed,
+                    o.selected,
+                    o.reused,
+                    o.ran,
+                    o.ok,
+                    o.invalid,
+                    o.failed,
+                    out.join("results.csv").display()
+                ),
             );
             Ok(if o.complete { 0 } else { 3 })
         }
         Command::Merge { dirs, out, options } => {
             let o = merge(dirs, out, options)?;
-            eprintln!(
-                "merged {} folders: {} runs: {} ok, {} invalid, {} failed; {}",
-                dirs.len(),
-                o.total_runs,
-                o.ok,
-                o.invalid,
-                o.failed,
-                out.join("results.csv").display()
+            say(
+                options,
+                format!(
+                    "merged {} folders: {} runs: {} ok, {} invalid, {} failed; {}",
+                    dirs.len(),
+                    o.total_runs,
+                    o.ok,
+                    o.invalid,
+                    o.failed,
+                    out.join("results.csv").display()
+                ),
             );
             Ok(0)
         }
@@ -151,19 +164,25 @@ pub fn execute(cmd: &Command) -> Result<i32> {
             let plan = LoadedPlan::read(plan)?;
             let o = run_optimize(&plan, out, options)?;
             if !o.complete {
-                eprintln!("optimize stopped after {} new runs ({} reused); run it again to go on", o.ran, o.reused);
+                say(
+                    options,
+                    format!("optimize stopped after {} new runs ({} reused); run it again to go on", o.ran, o.reused),
+                );
                 return Ok(3);
             }
-            eprintln!(
-                "optimize complete: {} runs ({} reused, {} run now); Pareto set of {} in {}",
-                o.evaluations,
-                o.reused,
-                o.ran,
-                o.pareto.len(),
-                out.join("pareto.csv").display()
+            say(
+                options,
+                format!(
+                    "optimize complete: {} runs ({} reused, {} run now); Pareto set of {} in {}",
+                    o.evaluations,
+                    o.reused,
+                    o.ran,
+                    o.pareto.len(),
+                    out.join("pareto.csv").display()
+                ),
             );
             for (m, run, v, path) in &o.best {
-                eprintln!("  best {m} = {v} (run {run}): {}", path.display());
+                say(options, format!("  best {m} = {v} (run {run}): {}", path.display()));
             }
             Ok(0)
         }

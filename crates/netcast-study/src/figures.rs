@@ -279,17 +279,18 @@ where
     }
 }
 
-/// The Pareto front: every feasible evaluation in grey, the front in red.
+/// The Pareto front: every feasible evaluation in grey, the front in red;
+/// `connect` joins the front's points (for a front of exactly two objectives).
 pub fn pareto(
     dir: &Path,
     stem: &str,
     title: &str,
-    x: &str,
-    y: &str,
+    (x, y): (&str, &str),
     all: &[(f64, f64)],
     front: &[(f64, f64)],
+    connect: bool,
 ) -> Result<()> {
-    png_and_svg!(dir, stem, (900, 620), draw_pareto, title, x, y, all, front)
+    png_and_svg!(dir, stem, (900, 620), draw_pareto, title, x, y, all, front, connect)
 }
 
 fn draw_pareto<DB: DrawingBackend>(
@@ -299,6 +300,7 @@ fn draw_pareto<DB: DrawingBackend>(
     y: &str,
     all: &[(f64, f64)],
     front: &[(f64, f64)],
+    connect: bool,
 ) -> DrawResult
 where
     DB::ErrorType: 'static,
@@ -320,7 +322,9 @@ where
             .legend(|(a, b)| Circle::new((a + 8, b), 3, GREY_.filled()));
         let mut f = front.to_vec();
         f.sort_by(|a, b| a.0.total_cmp(&b.0));
-        chart.draw_series(std::iter::once(PathElement::new(f.clone(), RED_.mix(0.5).stroke_width(1))))?;
+        if connect {
+            chart.draw_series(std::iter::once(PathElement::new(f.clone(), RED_.mix(0.5).stroke_width(1))))?;
+        }
         chart
             .draw_series(f.iter().map(|&p| Circle::new(p, 5, RED_.filled())))?
             .label("Pareto set")

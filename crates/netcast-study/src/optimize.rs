@@ -155,7 +155,8 @@ pub fn run_optimize(plan: &LoadedPlan, out: &Path, opts: &Options) -> Result<Opt
         let fps: Vec<String> = specs.iter().map(|r| fingerprint(&base_json, r)).collect();
         let mut o = opts.clone();
         o.limit = budget;
-        let (records, r, n) = execute(&plan.base, &specs, &fps, &runs_dir, &o, info.total_runs).map_err(Stop::Error)?;
+        let (records, r, n) =
+            execute(&plan.base, &specs, &fps, &runs_dir, &o, (first, info.total_runs)).map_err(Stop::Error)?;
         reused += r;
         ran += n;
         budget = budget.map(|b| b - n);
@@ -192,6 +193,9 @@ pub fn run_optimize(plan: &LoadedPlan, out: &Path, opts: &Options) -> Result<Opt
     let evals: Vec<Evaluation> = outcome.evaluated.iter().map(|i| i.eval.clone()).collect();
     let refs: Vec<&Evaluation> = evals.iter().collect();
     let mut pareto = nsga2::pareto_set(&refs);
+    // A point evaluated twice (a child equal to its parent) is listed once.
+    let xs: Vec<&Vec<f64>> = outcome.evaluated.iter().map(|i| &i.x).collect();
+    pareto.retain(|&i| !(0..i).any(|j| xs[j] == xs[i]));
     pareto.sort_by(|&a, &b| evals[a].objectives[0].total_cmp(&evals[b].objectives[0]).then(a.cmp(&b)));
     write_pareto(&out.join("pareto.csv"), plan, &info, &records, &pareto)?;
     if !opts.no_figures {
@@ -289,15 +293,8 @@ fn pareto_figures(
             .collect();
         let front: Vec<(f64, f64)> =
             set.iter().filter_map(|&i| Some((i as f64, records[i].metric(&obj[0].metric)?))).collect();
-        return figures::pareto(
-            dir,
-            "pareto",
-            &format!("{} over the search", obj[0].metric),
-            "run",
-            &obj[0].metric,
-            &all,
-            &front,
-        );
+        let title = format!("{} over the search", obj[0].metric);
+        return figures::pareto(dir, "pareto", &title, ("run", &obj[0].metric), &all, &front, false);
     }
     for a in 0..obj.len() {
         for b in a + 1..obj.len() {
@@ -310,15 +307,9 @@ fn pareto_figures(
             } else {
                 format!("Pareto set, objectives {} and {}", a + 1, b + 1)
             };
-            figures::pareto(
-                dir,
-                &stem,
-                &title,
-                &format!("{} {}", obj[a].metric, arrow(obj[a].sense)),
-                &format!("{} {}", obj[b].metric, arrow(obj[b].sense)),
-                &all,
-                &front,
-            )?;
+            let x = format!("{} {}", obj[a].metric, arrow(obj[a].sense));
+            let y = format!("{} {}", obj[b].metric, arrow(obj[b].sense));
+            figures::pareto(dir, &stem, &title, (&x, &y), &all, &front, obj.len() == 2)?;
         }
     }
     Ok(())

@@ -184,7 +184,7 @@ pub(crate) fn execute(
     fingerprints: &[String],
     runs: &Path,
     opts: &Options,
-    total_label: usize,
+    (done_before, total_label): (usize, usize),
 ) -> Result<(Vec<Option<RunRecord>>, usize, usize)> {
     std::fs::create_dir_all(runs).map_err(|e| Error::write(runs, e))?;
     let mut out: Vec<Option<RunRecord>> = Vec::with_capacity(specs.len());
@@ -209,7 +209,7 @@ pub(crate) fn execute(
     if let Some(limit) = opts.limit {
         pending.truncate(limit);
     }
-    let done = AtomicUsize::new(reused);
+    let done = AtomicUsize::new(done_before + reused);
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(opts.threads.unwrap_or(0))
         .build()
@@ -308,7 +308,7 @@ pub fn run_sweep(plan: &LoadedPlan, out: &Path, opts: &Options) -> Result<SweepO
         let what = opts.shard.map_or(String::new(), |s| format!(" (shard {s}: {} runs)", specs.len()));
         eprintln!("sweep {}: {} runs{what} into {}", plan.path.display(), list.runs.len(), out.display());
     }
-    let (records, reused, ran) = execute(&plan.base, &specs, &sel_fps, &out.join("runs"), opts, specs.len())?;
+    let (records, reused, ran) = execute(&plan.base, &specs, &sel_fps, &out.join("runs"), opts, (0, specs.len()))?;
     let complete = records.iter().all(|r| r.is_some());
     let done = assemble(out, &info, opts)?;
     let count = |s: Status| done.iter().filter(|r| r.status == s).count();

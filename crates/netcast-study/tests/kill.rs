@@ -46,7 +46,7 @@ fn killed_sweep_resumes_with_the_same_command() {
     assert!(st.success());
 
     let part = dir.path().join("part");
-    let args = ["sweep", plan.to_str().unwrap(), "--out", part.to_str().unwrap(), "--threads", "1", "-q"];
+    let args = ["sweep", plan.to_str().unwrap(), "--out", part.to_str().unwrap(), "--threads", "1"];
     let mut child = program().args(args).stderr(Stdio::null()).spawn().unwrap();
     let start = Instant::now();
     while records(&part) < 3 {
@@ -60,7 +60,7 @@ fn killed_sweep_resumes_with_the_same_command() {
     assert!((3..16).contains(&kept), "{kept} runs stored when killed");
     assert!(!part.join("results.csv").exists(), "killed before the end");
 
-    let out = program().args(args).output().unwrap();
+    let out = program().args(args).output().unwrap(); // the same command
     let stderr = String::from_utf8_lossy(&out.stderr);
     assert!(out.status.success(), "{stderr}");
     assert!(stderr.contains(&format!("({kept} reused, {} run now)", 16 - kept)), "{stderr}");

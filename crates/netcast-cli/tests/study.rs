@@ -1,0 +1,105 @@
+//! `netcast sweep`, `netcast sweep merge` and `netcast optimize` through the program:
+//! a sweep killed midway (SIGKILL) finishes with the same command and loses no run;
+//! three shards merge into the unsharded sweep.
+
+use std::path::Path;
+use std::process::{Command, Stdio};
+use std::time::{Duration, Instant};
+
+const PLAN: &str = r#"
+metrics = ["max_area_m2", "max_tension_n"]
+[set]
+duration = 0.3
+"net.nodes_per_edge" = 4
+[[parameter]]
+key = "belts.force"
+min = 2.0
+max = 29.0
+count = 10
+"#;
+
+fn netcast() -> Command {
+    Command::new(env!("CARGO_BIN_EXE_netcast"))
+}
+
+fn stored(dir: &Path) -> usize {
+    std::fs::read_dir(dir.join("runs")).map_or(0, |d| {
+        d.flatten()
+            .filter(|e| {
+                let n = e.file_name().to_string_lossy().to_string();
+                n.starts_with('r') && n.ends_with(".json")
+            })
+            .count()
+    })
+}
+
+#[test]
+fn sweep_killed_midway_resumes_and_shards_merge() {
+    let dir = tempfile::tempdir().unwrap();
+    let plan = dir.path().join("plan.toml");
+    std::fs::write(&plan, PLAN).unwrap();
+    let p = plan.to_str().unwrap();
+    let whole = dir.path().join("whole");
+    assert!(netcast().args(["-q", "sweep", p, "--out", whole.to_str().unwrap()]).status().unwrap().success());
+    let expected = std::fs::read_to_string(whole.join("results.csv")).unwrap();
+    assert_eq!(expected.lines().count(), 11);
+
+    // Killed after a few runs, then the same command again.
+    let part = dir.path().join("part");
+    let args = ["--threads", "1", "sweep", p, "--out", part.to_str().unwrap()];
+    let mut child = netcast().args(args).stderr(Stdio::null()).spawn().unwrap();
+    let start = Instant::now();
+    while stored(&part) < 2 {
+        assert!(start.elapsed() < Duration::from_secs(120), "no run finished in time");
+        assert!(child.try_wait().unwrap().is_none(), "the sweep ended before it could be killed");
+        std::thread::sleep(Duration::from_millis(5));
+    }
+    child.kill().unwrap();
+    child.wait().unwrap();
+    let kept = stored(&part);
+    assert!((2..10).contains(&kept), "{kept}");
+    let out = netcast().args(args).output().unwrap();
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(out.status.success(), "{stderr}");
+    assert!(stderr.contains(&format!("({kept} reused, {} run now)", 10 - kept)), "{stderr}");
+    assert_eq!(std::fs::read_to_string(part.join("results.csv")).unwrap(), expected);
+
+    // Three shards, then merge.
+    let shards: Vec<String> = (1..=3).map(|k| dir.path().join(format!("s{k}")).to_str().unwrap().to_string()).collect();
+    for (k, d) in shards.iter().enumerate() {
+        let shard = format!("{}/3", k + 1);
+        assert!(netcast().args(["-q", "sweep", p, "--out", d, "--shard", &shard]).status().unwrap().success());
+    }
+    let merged = dir.path().join("merged");
+    let mut args = vec!["sweep", "merge"];
+    args.extend(shards.iter().map(String::as_str));
+    args.extend(["--out", merged.to_str().unwrap()]);
+    let out = netcast().args(&args).output().unwrap();
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    assert_eq!(std::fs::read_to_string(merged.join("results.csv")).unwrap(), expected);
+}
+
+#[test]
+fn optimize_writes_pareto_set_and_best_scenarios() {
+    let dir = tempfile::tempdir().unwrap();
+    let plan = dir.path().join("opt.toml");
+    let text = "[set]\nduration = 0.2\n\"net.nodes_per_edge\" = 4\n\
+                [[variable]]\nkey = \"belts.force\"\nmin = 2.0\nmax = 30.0\n\
+                [[objective]]\nmetric = \"max_area_m2\"\nsense = \"max\"\n\
+                [[objective]]\nmetric = \"max_tension_n\"\nsense = \"min\"\n\
+                [optimizer]\npopulation = 4\ngenerations = 2\nseed = 1\n";
+    std::fs::write(&plan, text).unwrap();
+    let out = dir.path().join("opt");
+    let st =
+        netcast().args(["-q", "optimize", plan.to_str().unwrap(), "--out", out.to_str().unwrap()]).status().unwrap();
+    assert!(st.success());
+    assert!(out.join("pareto.csv").exists());
+    // The best scenario is ready for `netcast check` / `netcast run`.
+    let best = out.join("best_max_area_m2.toml");
+    assert!(netcast().args(["-q", "check", best.to_str().unwrap()]).status().unwrap().success());
+    // A bad plan is one clear error naming the key.
+    std::fs::write(&plan, "[optimizer]\npopulaton = 4\n").unwrap();
+    let o = netcast().args(["optimize", plan.to_str().unwrap(), "--out", out.to_str().unwrap()]).output().unwrap();
+    assert_eq!(o.status.code(), Some(1));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("populaton"));
+}
