@@ -507,10 +507,21 @@ fn sweep_figures(dir: &Path, info: &StudyInfo, records: &[RunRecord]) -> Result<
                 } else {
                     format!("hist_{}_point{point}", figures::stem(m))
                 };
-                let title = if info.points == 1 {
+                let at: Vec<String> = records
+                    .iter()
+                    .find(|r| r.index / info.samples == point)
+                    .map(|r| {
+                        r.inputs
+                            .iter()
+                            .filter(|(k, _)| !info.dispersion_columns.contains(k))
+                            .map(|(k, t)| format!("{k} = {}", cell(t)))
+                            .collect()
+                    })
+                    .unwrap_or_default();
+                let title = if at.is_empty() {
                     format!("{m}: {} draws", v.len())
                 } else {
-                    format!("{m}, point {point}: {} draws", v.len())
+                    format!("{m}, {}: {} draws", at.join(", "), v.len())
                 };
                 figures::histogram(dir, &stem, &title, m, &v, &marks)?;
             }

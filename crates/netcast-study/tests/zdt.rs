@@ -71,7 +71,7 @@ fn zdt2_converges_to_the_concave_front() {
 fn same_seed_same_search() {
     let run = |seed| {
         let s = Settings { population: 20, generations: 10, seed, ..Settings::default() };
-        let out = nsga2::run(&vec![(0.0, 1.0); 5], &s, |_, xs| {
+        let out = nsga2::run(&[(0.0, 1.0); 5], &s, |_, xs| {
             Ok::<_, ()>(xs.iter().map(|x| Evaluation { objectives: zdt(x, false), violation: 0.0 }).collect())
         })
         .unwrap();
