@@ -199,7 +199,7 @@ pub struct Model {
     pub mass: Vec<f64>,
     /// Folded (initial) position of each node, m.
     pub initial_position: Vec<DVec3>,
-    /// Initial velocity of each node, m/s.
+    /// Launch velocity of each node, m/s (the pilot masses' at firing; all others 0).
     pub initial_velocity: Vec<DVec3>,
     /// Spring-damper links.
     pub links: LinkSet,
@@ -213,6 +213,8 @@ pub struct Model {
     pub centre: usize,
     /// Indices of the pilot masses.
     pub pilots: [usize; PILOT_COUNT],
+    /// Firing delay of each pilot mass, s (it is held at rest until then).
+    pub pilot_delay: [f64; PILOT_COUNT],
     /// Number of sheet nodes (mesh nodes and C); they come first.
     pub sheet_nodes: usize,
     /// Perimeter mesh nodes in counter-clockwise order (for the spread area).
@@ -426,7 +428,12 @@ impl Model {
 
         let mut belts = BeltSet::default();
         if s.belts.enabled {
+            let half_diagonal = side / std::f64::consts::SQRT_2;
             for &(a, b) in &diagonal_segments {
+                let r = (0.5 * (design[a] + design[b])).length() / half_diagonal;
+                if r < s.belts.inner_fraction || r > s.belts.outer_fraction {
+                    continue;
+                }
                 let l0 = (design[b] - design[a]).length();
                 let folded = (initial_position[b] - initial_position[a]).length();
                 let l3 = s.belts.l3_fraction * (l0 - folded);
@@ -483,6 +490,7 @@ impl Model {
             tether,
             centre,
             pilots,
+            pilot_delay: s.pilots.delay,
             sheet_nodes: pilots[0],
             perimeter,
             net_node_count,
@@ -513,6 +521,7 @@ impl Model {
             tether: None,
             centre: 0,
             pilots: [0; PILOT_COUNT],
+            pilot_delay: [0.0; PILOT_COUNT],
             sheet_nodes: 0,
             perimeter: Vec::new(),
             net_node_count: node_count,

@@ -108,6 +108,10 @@ pub struct PilotConfig {
     /// of its own corner (0 = straight outward), positive counter-clockwise about +z.
     /// Default 0 each; allowed [-180, 180].
     pub azimuth: [f64; PILOT_COUNT],
+    /// Firing delay of each pilot mass, s: until it fires, a pilot mass is held at
+    /// its folded position, at rest. It fires at the first step at or after its delay.
+    /// Default 0 each; allowed [0, 1e4].
+    pub delay: [f64; PILOT_COUNT],
 }
 
 impl Default for PilotConfig {
@@ -117,6 +121,7 @@ impl Default for PilotConfig {
             speed: [20.0; PILOT_COUNT],
             angle: [45.0; PILOT_COUNT],
             azimuth: [0.0; PILOT_COUNT],
+            delay: [0.0; PILOT_COUNT],
         }
     }
 }
@@ -213,6 +218,13 @@ pub struct BeltConfig {
     pub l2_fraction: f64,
     /// l1 / l3. Default 0.1 (paper); allowed (0, l2_fraction).
     pub l1_fraction: f64,
+    /// Placement: a diagonal segment carries a belt when its midpoint lies between
+    /// `inner_fraction` and `outer_fraction` of the centre-to-corner distance from the
+    /// centre (both ends included). Default 0.0; allowed [0, outer_fraction).
+    pub inner_fraction: f64,
+    /// Outer end of the placement band, fraction of the centre-to-corner distance.
+    /// Default 1.0 (with `inner_fraction = 0`, every diagonal segment); allowed (inner_fraction, 1].
+    pub outer_fraction: f64,
 }
 
 impl Default for BeltConfig {
@@ -224,6 +236,8 @@ impl Default for BeltConfig {
             l3_fraction: 1.0,
             l2_fraction: 0.9,
             l1_fraction: 0.1,
+            inner_fraction: 0.0,
+            outer_fraction: 1.0,
         }
     }
 }
@@ -517,6 +531,7 @@ impl Scenario {
             within(&format!("pilots.speed.{i}"), self.pilots.speed[i], 0.0, 1e4)?;
             within(&format!("pilots.angle.{i}"), self.pilots.angle[i], 0.0, 90.0)?;
             within(&format!("pilots.azimuth.{i}"), self.pilots.azimuth[i], -180.0, 180.0)?;
+            within(&format!("pilots.delay.{i}"), self.pilots.delay[i], 0.0, 1e4)?;
         }
         for (class, m) in [
             ("mesh", &self.threads.mesh),
@@ -540,6 +555,15 @@ impl Scenario {
                 "belts.l1_fraction",
                 b.l1_fraction,
                 &format!("below belts.l2_fraction = {} (l1 < l2 <= l3)", b.l2_fraction),
+            ));
+        }
+        within("belts.inner_fraction", b.inner_fraction, 0.0, 1.0)?;
+        within("belts.outer_fraction", b.outer_fraction, 0.0, 1.0)?;
+        if b.inner_fraction >= b.outer_fraction {
+            return Err(range_err(
+                "belts.inner_fraction",
+                b.inner_fraction,
+                &format!("below belts.outer_fraction = {}", b.outer_fraction),
             ));
         }
         positive("tether.segment_length", self.tether.segment_length)?;

@@ -271,6 +271,7 @@ pub struct Simulation {
     snapshot_steps: Vec<u64>,
     step: u64,
     initial_energy: f64,
+    launched_energy: f64,
     dissipation: Dissipation,
     tracker: WorkingTracker,
     row_tension: ClassTensions,
@@ -318,7 +319,10 @@ impl Simulation {
             let fm = ForceModel { model: &model, brake: &brake, environment: environment.as_ref() };
             fm.evaluate(&state, 0.0, &state.position, &state.velocity, &mut current);
         }
-        let initial_energy = kinetic_energy(&state);
+        // The launch energy of every pilot mass, whenever it fires.
+        let initial_energy: f64 =
+            (0..model.node_count).map(|i| 0.5 * model.mass[i] * model.initial_velocity[i].length_squared()).sum();
+        let launched_energy = kinetic_energy(&state);
         let ad = model.design_area;
         let tracker =
             WorkingTracker::new(scenario.metrics.effective_fraction * ad, scenario.metrics.opening_fraction * ad);
@@ -337,6 +341,7 @@ impl Simulation {
             snapshot_steps,
             step: 0,
             initial_energy,
+            launched_energy,
             dissipation: Dissipation::default(),
             tracker,
             row_tension: ClassTensions::default(),
@@ -454,8 +459,22 @@ impl Simulation {
                 released = true;
             }
         }
+        // Fire the pilot masses whose delay has come: from rest to their launch velocity.
+        for (k, &p) in self.model.pilots.iter().enumerate() {
+            if self.state.inverse_mass[p] == 0.0
+                && self.model.pilot_delay[k] > 0.0
+                && self.state.time >= self.model.pilot_delay[k]
+            {
+                let v = self.model.initial_velocity[p];
+                self.state.velocity[p] = v;
+                self.state.inverse_mass[p] = 1.0 / self.model.mass[p];
+                self.launched_energy += 0.5 * self.model.mass[p] * v.length_squared();
+                released = true;
+            }
+        }
         if released {
-            // The brake moves to the new M_N: re-evaluate at the same state (no work is done).
+            // The brake moves to the new M_N, a pilot mass moves: re-evaluate at the
+            // same positions (no work is done).
             let fm = ForceModel { model: &self.model, brake: &self.brake, environment: self.environment.as_ref() };
             fm.evaluate(&self.state, self.state.time, &self.state.position, &self.state.velocity, &mut self.current);
             self.force_evaluations += 1;
@@ -507,6 +526,7 @@ impl Simulation {
         let d = &self.dissipation;
         let mut b = EnergyBudget {
             initial_j: self.initial_energy,
+            launched_j: self.launched_energy,
             kinetic_j: kinetic_energy(&self.state),
             elastic_threads_j: u,
             elastic_belts_j: ub,
@@ -516,7 +536,7 @@ impl Simulation {
             environment_work_j: d.environment_work,
             closure_rel: 0.0,
         };
-        b.closure_rel = b.accounted_j() / self.initial_energy - 1.0;
+        b.closure_rel = (b.accounted_j() - self.launched_energy) / self.initial_energy;
         b
     }
 

@@ -36,7 +36,8 @@ pub struct State {
 }
 
 impl State {
-    /// The initial (folded) state of a model: every stored tether node is fixed.
+    /// The initial (folded) state of a model: every stored tether node is fixed, and
+    /// a pilot mass with a firing delay is held at rest.
     pub fn initial(model: &Model) -> State {
         let mut inverse_mass: Vec<f64> = model.mass.iter().map(|m| 1.0 / m).collect();
         if let Some(t) = &model.tether {
@@ -44,10 +45,17 @@ impl State {
                 inverse_mass[n as usize] = 0.0;
             }
         }
+        let mut velocity = model.initial_velocity.clone();
+        for (k, &p) in model.pilots.iter().enumerate() {
+            if model.pilot_delay[k] > 0.0 {
+                velocity[p] = DVec3::ZERO;
+                inverse_mass[p] = 0.0;
+            }
+        }
         State {
             time: 0.0,
             position: model.initial_position.clone(),
-            velocity: model.initial_velocity.clone(),
+            velocity,
             inverse_mass,
             belt_max_elongation: vec![0.0; model.belts.len()],
             payout: Payout::default(),

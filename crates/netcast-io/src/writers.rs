@@ -15,7 +15,7 @@ use std::io::Write as _;
 use std::path::Path;
 
 /// The columns of `timeseries.csv`, in order.
-pub const TIMESERIES_COLUMNS: [&str; 29] = [
+pub const TIMESERIES_COLUMNS: [&str; 30] = [
     "t_s",
     "spread_area_m2",
     "hull_area_m2",
@@ -45,9 +45,10 @@ pub const TIMESERIES_COLUMNS: [&str; 29] = [
     "max_tension_riser_n",
     "max_tension_tether_n",
     "initial_j",
+    "launched_j",
 ];
 
-fn row_fields(r: &Row) -> [String; 29] {
+fn row_fields(r: &Row) -> [String; 30] {
     let e = &r.energy;
     let (p, v) = (r.com.position, r.com.velocity);
     let t = &r.max_tension;
@@ -81,6 +82,7 @@ fn row_fields(r: &Row) -> [String; 29] {
         t.riser,
         t.tether,
         e.initial_j,
+        e.launched_j,
     ]
     .map(|x| x.to_string())
 }

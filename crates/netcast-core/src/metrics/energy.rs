@@ -18,8 +18,10 @@
 //! - brake: the work of the brake force on `M_N`, negated,
 //! - environment: the work of the environment's forces, `W_environment`.
 //!
-//! The fixed launcher node does no work. What is left, the closure error
-//! `(K + U + D - W) / E_0 - 1`, is the discrepancy between the work of the threads'
+//! The fixed launcher node does no work, nor does a pilot mass held in the
+//! launcher before it fires; firing puts in its launch energy, counted as
+//! `launched` (E_0 once every pilot has fired). What is left, the closure error
+//! `(K + U + D - W - launched) / E_0`, is the discrepancy between the work of the threads'
 //! elastic forces and the change of their elastic energy: the integration error of
 //! the conservative part. Under RK4 the same sums are a second-order estimate.
 //! The dissipated terms themselves converge with the step (docs/validation.md).
@@ -29,8 +31,10 @@ use serde::{Deserialize, Serialize};
 /// The energy budget at one time, J.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
 pub struct EnergyBudget {
-    /// Initial total energy E_0 (the launch kinetic energy), J.
+    /// The launch energy E_0: the kinetic energy of every pilot mass at firing, J.
     pub initial_j: f64,
+    /// Launch energy put in so far (E_0 once every pilot mass has fired), J.
+    pub launched_j: f64,
     /// Kinetic energy, J.
     pub kinetic_j: f64,
     /// Elastic energy in the threads, J.
@@ -45,7 +49,7 @@ pub struct EnergyBudget {
     pub brake_j: f64,
     /// Work done on the net by the environment, J.
     pub environment_work_j: f64,
-    /// Closure error relative to E_0: (K + U + D - W) / E_0 - 1.
+    /// Closure error relative to E_0: (K + U + D - W - launched) / E_0.
     pub closure_rel: f64,
 }
 
