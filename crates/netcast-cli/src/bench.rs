@@ -120,14 +120,9 @@ pub fn measure_size(n: usize, seconds: f64) -> Result<SizeResult, netcast_core::
 /// Wall time of the four paper cases, 5 s each, run in parallel on the pool.
 pub fn paper_comparison_wall() -> Result<f64, netcast_core::SimError> {
     use rayon::prelude::*;
-    let both = Scenario::default();
-    let mut belts = both.clone();
-    belts.brake.force = 0.0;
-    let mut brake = both.clone();
-    brake.belts.enabled = false;
-    let cases = [Scenario::no_control(), belts, brake, both];
+    let cases = Scenario::default().paper_cases();
     let start = Instant::now();
-    cases.par_iter().map(|s| Simulation::new(s)?.run().map(|_| ())).collect::<Result<Vec<()>, _>>()?;
+    cases.par_iter().map(|(_, s)| Simulation::new(s)?.run().map(|_| ())).collect::<Result<Vec<()>, _>>()?;
     Ok(start.elapsed().as_secs_f64())
 }
 

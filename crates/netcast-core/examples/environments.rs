@@ -7,17 +7,6 @@ use netcast_core::scenario::EnvironmentKind;
 use netcast_core::{Scenario, Simulation};
 use std::time::Instant;
 
-/// The four cases: no control, each control alone, both (the paper's "control added").
-fn cases() -> Vec<(&'static str, Scenario)> {
-    let both = Scenario::default();
-    let none = Scenario::no_control();
-    let mut belts = both.clone();
-    belts.brake.force = 0.0;
-    let mut brake = both.clone();
-    brake.belts.enabled = false;
-    vec![("no-control", none), ("belts", belts), ("brake", brake), ("both", both)]
-}
-
 fn main() {
     let only = std::env::args().nth(1);
     let kinds =
@@ -43,7 +32,7 @@ fn main() {
         if only.as_deref().is_some_and(|o| o != env) {
             continue;
         }
-        for (name, mut s) in cases() {
+        for (name, mut s) in Scenario::default().paper_cases() {
             s.environment.kind = kind;
             let start = Instant::now();
             let out = Simulation::new(&s).expect("valid scenario").run().expect("run completes");

@@ -4,17 +4,6 @@
 use netcast_core::{Scenario, Simulation};
 use std::time::Instant;
 
-/// The four cases: no control, each control alone, both (the paper's "control added").
-fn cases() -> Vec<(&'static str, Scenario)> {
-    let both = Scenario::default();
-    let none = Scenario::no_control();
-    let mut belts = both.clone();
-    belts.brake.force = 0.0;
-    let mut brake = both.clone();
-    brake.belts.enabled = false;
-    vec![("no-control", none), ("belts", belts), ("brake", brake), ("both", both)]
-}
-
 fn main() {
     println!(
         "{:<11} {:>9} {:>8} {:>9} {:>8} {:>8} {:>8} {:>8} {:>9} {:>8} {:>8} {:>8} {:>9} {:>10} {:>7}",
@@ -34,7 +23,7 @@ fn main() {
         "dt s",
         "wall s"
     );
-    for (name, s) in cases() {
+    for (name, s) in Scenario::default().paper_cases() {
         let start = Instant::now();
         let out = Simulation::new(&s).expect("valid scenario").run().expect("run completes");
         let wall = start.elapsed().as_secs_f64();

@@ -504,10 +504,22 @@ fn within(key: &str, v: f64, lo: f64, hi: f64) -> Result<(), ScenarioError> {
 impl Scenario {
     /// The paper's "no control added" case: no belts and a free (unbraked) tether.
     pub fn no_control() -> Self {
-        let mut s = Scenario::default();
-        s.belts.enabled = false;
-        s.brake.force = 0.0;
-        s
+        let [(_, none), ..] = Scenario::default().paper_cases();
+        none
+    }
+
+    /// The paper's comparison built on this scenario, in order: `"no-control"` (no
+    /// belts, `brake.force = 0`), `"belts"` (`brake.force = 0`), `"brake"` (no belts)
+    /// and `"both"` (this scenario, the paper's "control added" when it is the default).
+    pub fn paper_cases(&self) -> [(&'static str, Scenario); 4] {
+        let mut none = self.clone();
+        none.belts.enabled = false;
+        none.brake.force = 0.0;
+        let mut belts = self.clone();
+        belts.brake.force = 0.0;
+        let mut brake = self.clone();
+        brake.belts.enabled = false;
+        [("no-control", none), ("belts", belts), ("brake", brake), ("both", self.clone())]
     }
 
     /// Checks every field against its allowed range; the error names the key.

@@ -6,16 +6,6 @@ use netcast_core::scenario::IntegratorKind;
 use netcast_core::sim::{Frame, Observer};
 use netcast_core::{Scenario, Simulation, Summary};
 
-/// The four cases of the paper comparison.
-fn cases() -> [(&'static str, Scenario); 4] {
-    let both = Scenario::default();
-    let mut belts = both.clone();
-    belts.brake.force = 0.0;
-    let mut brake = both.clone();
-    brake.belts.enabled = false;
-    [("no control", Scenario::no_control()), ("belts", belts), ("brake", brake), ("both", both)]
-}
-
 fn run(s: &Scenario) -> Summary {
     Simulation::new(s).expect("valid scenario").run().expect("run completes").summary
 }
@@ -30,7 +20,7 @@ fn zero_damping(s: &mut Scenario) {
 
 #[test]
 fn energy_budget_closes_within_1e3_in_all_four_cases_over_5_s() {
-    for (name, s) in cases() {
+    for (name, s) in Scenario::default().paper_cases() {
         let m = run(&s);
         assert!(m.max_closure_rel < 1e-3, "{name}: closure {:.3e} (dt {:e})", m.max_closure_rel, m.dt_s);
         // Something was dissipated where it should be, and nothing where it should not.

@@ -35,14 +35,7 @@ pub struct CaseResult {
 /// `no-control` (no belts, free tether), `belts` (brake off), `brake` (belts off)
 /// and `both` (the paper's "control added").
 pub fn paper_cases(base: &Scenario) -> Vec<(String, Scenario)> {
-    let mut none = base.clone();
-    none.belts.enabled = false;
-    none.brake.force = 0.0;
-    let mut belts = base.clone();
-    belts.brake.force = 0.0;
-    let mut brake = base.clone();
-    brake.belts.enabled = false;
-    vec![("no-control".into(), none), ("belts".into(), belts), ("brake".into(), brake), ("both".into(), base.clone())]
+    base.paper_cases().into_iter().map(|(name, s)| (name.to_string(), s)).collect()
 }
 
 /// Runs one case and writes its data files and figures into `dir` (created).

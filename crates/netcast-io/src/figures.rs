@@ -26,9 +26,12 @@ pub const FIGURES: [(&str, &str); 5] = [
 ];
 
 static DEJAVU_SANS: &[u8] = include_bytes!("../../../assets/fonts/DejaVuSans.ttf");
-const FONT: &str = "sans-serif";
+/// The family name under which the embedded DejaVu Sans is registered.
+pub const FONT: &str = "sans-serif";
 
-fn register_fonts() {
+/// Registers the embedded DejaVu Sans (normal and bold) with plotters, once; every
+/// figure of netcast calls it before drawing text.
+pub fn register_fonts() {
     static ONCE: Once = Once::new();
     ONCE.call_once(|| {
         for style in [FontStyle::Normal, FontStyle::Bold] {

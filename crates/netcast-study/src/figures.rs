@@ -1,24 +1,12 @@
-//! The study figures, each as PNG and SVG, drawn with plotters. Text uses DejaVu
-//! Sans, embedded from `assets/fonts` (plotters is built without font discovery).
+//! The study figures, each as PNG and SVG, drawn with plotters. Text uses the DejaVu
+//! Sans that netcast-io embeds (plotters is built without font discovery).
 
 use crate::error::{Error, Result};
 use plotters::coord::Shift;
 use plotters::prelude::*;
-use plotters::style::{register_font, FontStyle};
 use std::path::Path;
-use std::sync::Once;
 
-static DEJAVU_SANS: &[u8] = include_bytes!("../../../assets/fonts/DejaVuSans.ttf");
-const FONT: &str = "sans-serif";
-
-fn register_fonts() {
-    static ONCE: Once = Once::new();
-    ONCE.call_once(|| {
-        for style in [FontStyle::Normal, FontStyle::Bold] {
-            assert!(register_font(FONT, style, DEJAVU_SANS).is_ok(), "the embedded font is a valid TTF");
-        }
-    });
-}
+use netcast_io::figures::{register_fonts, FONT};
 
 type DrawResult = std::result::Result<(), Box<dyn std::error::Error>>;
 
