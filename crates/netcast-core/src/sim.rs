@@ -414,8 +414,8 @@ impl Simulation {
         let (v0, v1) = (&self.previous_velocity, &self.state.velocity);
         let q = 0.25 * self.dt;
         let mut damping = 0.0;
-        for i in 0..v0.len() {
-            damping -= q * (old.damping_force[i] + new.damping_force[i]).dot(v0[i] + v1[i]);
+        for (((d0, d1), v0), v1) in old.damping_force.iter().zip(&new.damping_force).zip(v0).zip(v1) {
+            damping -= q * (*d0 + *d1).dot(*v0 + *v1);
         }
         let belts = &self.model.belts;
         let mut belt_work = 0.0;

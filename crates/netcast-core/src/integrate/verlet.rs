@@ -30,16 +30,23 @@ impl TimeStepper for VelocityVerlet {
         let n = state.position.len();
         self.predicted.resize(n, DVec3::ZERO);
         let half = 0.5 * dt;
-        for i in 0..n {
-            let a = evaluation.force[i] * state.inverse_mass[i];
-            state.velocity[i] += a * half;
-            state.position[i] += state.velocity[i] * dt;
-            self.predicted[i] = state.velocity[i] + a * half;
+        for ((((x, v), p), f), &im) in state
+            .position
+            .iter_mut()
+            .zip(state.velocity.iter_mut())
+            .zip(self.predicted.iter_mut())
+            .zip(&evaluation.force)
+            .zip(&state.inverse_mass)
+        {
+            let kick = *f * (im * half);
+            *v += kick;
+            *x += *v * dt;
+            *p = *v + kick;
         }
         let t = state.time + dt;
         forces.evaluate(state, t, &state.position, &self.predicted, evaluation);
-        for i in 0..n {
-            state.velocity[i] += evaluation.force[i] * (state.inverse_mass[i] * half);
+        for ((v, f), &im) in state.velocity.iter_mut().zip(&evaluation.force).zip(&state.inverse_mass) {
+            *v += *f * (im * half);
         }
         state.time = t;
     }

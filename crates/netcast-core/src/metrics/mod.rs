@@ -21,11 +21,11 @@ pub struct CentreOfMass {
 /// Mass-weighted mean position and velocity of the net nodes and pilot masses.
 pub fn centre_of_mass(model: &Model, position: &[DVec3], velocity: &[DVec3]) -> CentreOfMass {
     let (mut m, mut p, mut v) = (0.0, DVec3::ZERO, DVec3::ZERO);
-    for i in 0..model.net_node_count {
-        let mi = model.mass[i];
+    let n = model.net_node_count;
+    for ((&mi, x), u) in model.mass[..n].iter().zip(&position[..n]).zip(&velocity[..n]) {
         m += mi;
-        p += position[i] * mi;
-        v += velocity[i] * mi;
+        p += *x * mi;
+        v += *u * mi;
     }
     CentreOfMass { position: p / m, velocity: v / m }
 }
