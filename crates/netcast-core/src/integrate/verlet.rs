@@ -38,10 +38,10 @@ impl TimeStepper for VelocityVerlet {
             .zip(&evaluation.force)
             .zip(&state.inverse_mass)
         {
-            let kick = *f * (im * half);
-            *v += kick;
+            let a = *f * im;
+            *v += a * half;
             *x += *v * dt;
-            *p = *v + kick;
+            *p = *v + a * half;
         }
         let t = state.time + dt;
         forces.evaluate(state, t, &state.position, &self.predicted, evaluation);
