@@ -12,6 +12,7 @@
 //! - [`integrate`]: the time schemes (velocity Verlet, RK4) and the step rule.
 //! - [`metrics`]: spread area, effective working, energy budget.
 //! - [`sim`]: the run loop, its outputs and its errors.
+//! - [`parallel`]: deterministic parallel loops over node blocks.
 //!
 //! ```
 //! use netcast_core::{Scenario, Simulation};
@@ -27,6 +28,7 @@ pub mod forces;
 pub mod integrate;
 pub mod metrics;
 pub mod model;
+pub mod parallel;
 pub mod scenario;
 pub mod sim;
 pub mod state;

@@ -413,10 +413,18 @@ impl Simulation {
         let (old, new) = (&self.previous, &self.current);
         let (v0, v1) = (&self.previous_velocity, &self.state.velocity);
         let q = 0.25 * self.dt;
-        let mut damping = 0.0;
-        for (((d0, d1), v0), v1) in old.damping_force.iter().zip(&new.damping_force).zip(v0).zip(v1) {
-            damping -= q * (*d0 + *d1).dot(*v0 + *v1);
-        }
+        let damping = crate::parallel::reduce_node_blocks(
+            &self.model,
+            |r| {
+                let mut d = 0.0;
+                let (d0, d1) = (&old.damping_force[r.clone()], &new.damping_force[r.clone()]);
+                for (((d0, d1), v0), v1) in d0.iter().zip(d1).zip(&v0[r.clone()]).zip(&v1[r]) {
+                    d -= q * (*d0 + *d1).dot(*v0 + *v1);
+                }
+                d
+            },
+            |a, b| a + b,
+        );
         let belts = &self.model.belts;
         let mut belt_work = 0.0;
         for k in 0..belts.len() {

@@ -16,8 +16,10 @@
 use super::TimeStepper;
 use crate::forces::Evaluation;
 use crate::forces::ForceModel;
+use crate::parallel::PARALLEL_NODES;
 use crate::state::State;
 use glam::DVec3;
+use rayon::prelude::*;
 
 /// Velocity Verlet with predicted velocities for the damping forces.
 #[derive(Clone, Debug, Default)]
@@ -30,23 +32,51 @@ impl TimeStepper for VelocityVerlet {
         let n = state.position.len();
         self.predicted.resize(n, DVec3::ZERO);
         let half = 0.5 * dt;
-        for ((((x, v), p), f), &im) in state
-            .position
-            .iter_mut()
-            .zip(state.velocity.iter_mut())
-            .zip(self.predicted.iter_mut())
-            .zip(&evaluation.force)
-            .zip(&state.inverse_mass)
-        {
-            let a = *f * im;
-            *v += a * half;
-            *x += *v * dt;
-            *p = *v + a * half;
+        let first = |x: &mut [DVec3], v: &mut [DVec3], p: &mut [DVec3], f: &[DVec3], im: &[f64]| {
+            for ((((x, v), p), f), &im) in x.iter_mut().zip(v.iter_mut()).zip(p.iter_mut()).zip(f).zip(im) {
+                let a = *f * im;
+                *v += a * half;
+                *x += *v * dt;
+                *p = *v + a * half;
+            }
+        };
+        let last = |v: &mut [DVec3], f: &[DVec3], im: &[f64]| {
+            for ((v, f), &im) in v.iter_mut().zip(f).zip(im) {
+                *v += *f * (im * half);
+            }
+        };
+        if n >= PARALLEL_NODES {
+            // Element-wise: any partition gives the same bits.
+            const C: usize = 4096;
+            state
+                .position
+                .par_chunks_mut(C)
+                .zip(state.velocity.par_chunks_mut(C))
+                .zip(self.predicted.par_chunks_mut(C))
+                .zip(evaluation.force.par_chunks(C))
+                .zip(state.inverse_mass.par_chunks(C))
+                .for_each(|((((x, v), p), f), im)| first(x, v, p, f, im));
+        } else {
+            first(
+                &mut state.position,
+                &mut state.velocity,
+                &mut self.predicted,
+                &evaluation.force,
+                &state.inverse_mass,
+            );
         }
         let t = state.time + dt;
         forces.evaluate(state, t, &state.position, &self.predicted, evaluation);
-        for ((v, f), &im) in state.velocity.iter_mut().zip(&evaluation.force).zip(&state.inverse_mass) {
-            *v += *f * (im * half);
+        if n >= PARALLEL_NODES {
+            const C: usize = 4096;
+            state
+                .velocity
+                .par_chunks_mut(C)
+                .zip(evaluation.force.par_chunks(C))
+                .zip(state.inverse_mass.par_chunks(C))
+                .for_each(|((v, f), im)| last(v, f, im));
+        } else {
+            last(&mut state.velocity, &evaluation.force, &state.inverse_mass);
         }
         state.time = t;
     }

@@ -20,12 +20,20 @@ pub struct CentreOfMass {
 
 /// Mass-weighted mean position and velocity of the net nodes and pilot masses.
 pub fn centre_of_mass(model: &Model, position: &[DVec3], velocity: &[DVec3]) -> CentreOfMass {
-    let (mut m, mut p, mut v) = (0.0, DVec3::ZERO, DVec3::ZERO);
     let n = model.net_node_count;
-    for ((&mi, x), u) in model.mass[..n].iter().zip(&position[..n]).zip(&velocity[..n]) {
-        m += mi;
-        p += *x * mi;
-        v += *u * mi;
-    }
+    let (m, p, v) = crate::parallel::reduce_node_blocks(
+        model,
+        |r| {
+            let r = r.start.min(n)..r.end.min(n);
+            let (mut m, mut p, mut v) = (0.0, DVec3::ZERO, DVec3::ZERO);
+            for ((&mi, x), u) in model.mass[r.clone()].iter().zip(&position[r.clone()]).zip(&velocity[r]) {
+                m += mi;
+                p += *x * mi;
+                v += *u * mi;
+            }
+            (m, p, v)
+        },
+        |a, b| (a.0 + b.0, a.1 + b.1, a.2 + b.2),
+    );
     CentreOfMass { position: p / m, velocity: v / m }
 }

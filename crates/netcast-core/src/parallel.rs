@@ -1,0 +1,28 @@
+//! Deterministic parallel loops over the model's node blocks.
+//!
+//! The blocks come from the model ([`crate::model::LinkSchedule::node_ranges`]),
+//! never from the thread count: a reduction adds its per-block partial results in
+//! block order, so it gives the same bits on any number of threads. A model with
+//! one block runs serially, in index order.
+
+use crate::model::Model;
+use rayon::prelude::*;
+use std::ops::Range;
+
+/// Node count from which element-wise node loops run in parallel.
+pub const PARALLEL_NODES: usize = 8192;
+
+/// Folds `f` over the model's node blocks and combines the partial results with
+/// `join`, in block order.
+pub fn reduce_node_blocks<T: Send>(
+    model: &Model,
+    f: impl Fn(Range<usize>) -> T + Sync + Send,
+    join: impl Fn(T, T) -> T,
+) -> T {
+    let ranges = &model.schedule.node_ranges;
+    if ranges.len() <= 1 {
+        return f(0..model.node_count);
+    }
+    let parts: Vec<T> = ranges.par_iter().map(|&(a, b)| f(a as usize..b as usize)).collect();
+    parts.into_iter().reduce(join).expect("a model has at least one block")
+}
