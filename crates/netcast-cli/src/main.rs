@@ -235,6 +235,12 @@ fn run(cli: Cli) -> Result<(), Error> {
             .build_global()
             .expect("the global pool is built once, before any parallel work");
     }
+    // Run the command on a worker of the pool: the force passes of a large net then
+    // fork and join inside the pool instead of handing each pass to it from outside.
+    rayon::scope(|_| run_command(cli))
+}
+
+fn run_command(cli: Cli) -> Result<(), Error> {
     let quiet = cli.quiet;
     let options = |s: &StudyOptions| netcast_study::Options {
         threads: cli.threads.map(usize::from),
