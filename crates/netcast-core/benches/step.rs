@@ -7,6 +7,13 @@ use netcast_core::forces::brake::BrakeLaw;
 use netcast_core::forces::environment::Vacuum;
 use netcast_core::forces::{Evaluation, ForceModel};
 use netcast_core::{Scenario, Simulation};
+use std::time::{Duration, Instant};
+
+/// Runs `f` on a worker of rayon's pool, as the `netcast` program runs its commands,
+/// so that the parallel passes of a large net fork and join inside the pool.
+fn in_pool(f: impl FnOnce() -> Duration + Send) -> Duration {
+    rayon::scope(|_| f())
+}
 
 fn sized(n: usize) -> Scenario {
     let mut s = Scenario::default();
@@ -37,7 +44,17 @@ fn force_and_step(c: &mut Criterion) {
     for n in [10usize, 50, 100, 200] {
         let mut sim = Simulation::new(&sized(n)).unwrap();
         group.throughput(Throughput::Elements(sim.model().links.len() as u64));
-        group.bench_with_input(BenchmarkId::from_parameter(n), &n, |b, _| b.iter(|| sim.step().unwrap()));
+        group.bench_with_input(BenchmarkId::from_parameter(n), &n, |b, _| {
+            b.iter_custom(|iters| {
+                in_pool(|| {
+                    let start = Instant::now();
+                    for _ in 0..iters {
+                        sim.step().unwrap();
+                    }
+                    start.elapsed()
+                })
+            })
+        });
     }
     group.finish();
 }
