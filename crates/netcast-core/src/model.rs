@@ -193,14 +193,15 @@ pub struct Model {
     pub nodes_per_edge: usize,
     /// Total node count.
     pub node_count: usize,
-    /// What each node is.
-    pub kinds: Vec<NodeKind>,
+    /// Index of the first tether node `t_1` (the tether nodes come last).
+    pub first_tether_node: usize,
     /// Lumped mass of each node, kg.
     pub mass: Vec<f64>,
     /// Folded (initial) position of each node, m.
     pub initial_position: Vec<DVec3>,
-    /// Launch velocity of each node, m/s (the pilot masses' at firing; all others 0).
-    pub initial_velocity: Vec<DVec3>,
+    /// The nodes that are launched, with their launch velocity, m/s (the pilot
+    /// masses, at firing); every other node starts at rest.
+    pub launch_velocity: Vec<(u32, DVec3)>,
     /// Spring-damper links.
     pub links: LinkSet,
     /// Tear belts (empty when disabled).
@@ -326,7 +327,7 @@ impl Model {
         let corners = [mesh(0, 0), mesh(n - 1, 0), mesh(n - 1, n - 1), mesh(0, n - 1)];
         let mut pilots = [0usize; PILOT_COUNT];
         let mut initial_position: Vec<DVec3> = design.iter().map(|p| *p * s0).collect();
-        let mut initial_velocity = vec![DVec3::ZERO; design.len()];
+        let mut launch_velocity = Vec::with_capacity(PILOT_COUNT);
         for (k, &c) in corners.iter().enumerate() {
             let corner = initial_position[c];
             // Radial unit vector from the axis to the corner; computed from the corner
@@ -340,7 +341,7 @@ impl Model {
             pilots[k] = kinds.len();
             kinds.push(NodeKind::Pilot(k));
             initial_position.push(corner + radial * (s0 * s.net.riser_length));
-            initial_velocity.push(v);
+            launch_velocity.push((pilots[k] as u32, v));
         }
         let net_node_count = kinds.len();
 
@@ -397,7 +398,6 @@ impl Model {
                 let idx = kinds.len();
                 kinds.push(NodeKind::Tether(k));
                 initial_position.push(DVec3::ZERO);
-                initial_velocity.push(DVec3::ZERO);
                 tlinks.push(links.len() as u32);
                 links.push(nodes[k - 1] as usize, idx, seg, &th.tether, ThreadClass::Tether);
                 nodes.push(idx as u32);
@@ -474,16 +474,14 @@ impl Model {
             v.shrink_to_fit();
         }
         links.class.shrink_to_fit();
-        kinds.shrink_to_fit();
         initial_position.shrink_to_fit();
-        initial_velocity.shrink_to_fit();
         Ok(Model {
             nodes_per_edge: n,
             node_count,
-            kinds,
+            first_tether_node: net_node_count,
             mass,
             initial_position,
-            initial_velocity,
+            launch_velocity,
             links,
             belts,
             belt_params: BeltParams { law: s.belts.law, force: s.belts.force },
@@ -511,10 +509,15 @@ impl Model {
         Model {
             nodes_per_edge: 0,
             node_count,
-            kinds: (0..node_count).map(NodeKind::Point).collect(),
+            first_tether_node: node_count,
             mass,
             initial_position: position,
-            initial_velocity: velocity,
+            launch_velocity: velocity
+                .iter()
+                .enumerate()
+                .filter(|(_, v)| **v != DVec3::ZERO)
+                .map(|(i, v)| (i as u32, *v))
+                .collect(),
             links,
             belts: BeltSet::default(),
             belt_params: BeltParams { law: BeltLaw::ElasticPlastic, force: 0.0 },
@@ -528,6 +531,27 @@ impl Model {
             design_area: 1.0,
             schedule,
         }
+    }
+
+    /// What node `i` is.
+    pub fn kind(&self, i: usize) -> NodeKind {
+        let n = self.nodes_per_edge;
+        if n == 0 {
+            NodeKind::Point(i)
+        } else if i < n * n {
+            NodeKind::Mesh { i: i % n, j: i / n }
+        } else if i >= self.first_tether_node {
+            NodeKind::Tether(i - self.first_tether_node + 1)
+        } else if let Some(k) = self.pilots.iter().position(|&p| p == i) {
+            NodeKind::Pilot(k)
+        } else {
+            NodeKind::Centre
+        }
+    }
+
+    /// Launch velocity of node `i`, m/s (zero for all but the pilot masses).
+    pub fn launch_velocity_of(&self, i: usize) -> DVec3 {
+        self.launch_velocity.iter().find(|(n, _)| *n as usize == i).map_or(DVec3::ZERO, |(_, v)| *v)
     }
 
     /// Length of link `l` at the given positions, m.

@@ -321,7 +321,7 @@ impl Simulation {
         }
         // The launch energy of every pilot mass, whenever it fires.
         let initial_energy: f64 =
-            (0..model.node_count).map(|i| 0.5 * model.mass[i] * model.initial_velocity[i].length_squared()).sum();
+            model.launch_velocity.iter().map(|&(i, v)| 0.5 * model.mass[i as usize] * v.length_squared()).sum();
         let launched_energy = kinetic_energy(&state);
         let ad = model.design_area;
         let tracker =
@@ -473,7 +473,7 @@ impl Simulation {
                 && self.model.pilot_delay[k] > 0.0
                 && self.state.time >= self.model.pilot_delay[k]
             {
-                let v = self.model.initial_velocity[p];
+                let v = self.model.launch_velocity_of(p);
                 self.state.velocity[p] = v;
                 self.state.inverse_mass[p] = 1.0 / self.model.mass[p];
                 self.launched_energy += 0.5 * self.model.mass[p] * v.length_squared();
@@ -504,7 +504,7 @@ impl Simulation {
             .unwrap_or(0);
         SimError::NonFinite {
             time_s: self.state.time,
-            element: self.model.kinds[i].to_string(),
+            element: self.model.kind(i).to_string(),
             dt_s: self.dt,
             suggested_dt_s: self.dt / 2.0,
         }
@@ -580,8 +580,8 @@ impl Simulation {
                 "{} segment {} between {} and {}",
                 links.class[worst].name(),
                 worst,
-                self.model.kinds[links.a[worst] as usize],
-                self.model.kinds[links.b[worst] as usize]
+                self.model.kind(links.a[worst] as usize),
+                self.model.kind(links.b[worst] as usize)
             );
             return Err(SimError::EnergyBudget {
                 time_s: self.state.time,

@@ -45,7 +45,10 @@ impl State {
                 inverse_mass[n as usize] = 0.0;
             }
         }
-        let mut velocity = model.initial_velocity.clone();
+        let mut velocity = vec![DVec3::ZERO; model.node_count];
+        for &(i, v) in &model.launch_velocity {
+            velocity[i as usize] = v;
+        }
         for (k, &p) in model.pilots.iter().enumerate() {
             if model.pilot_delay[k] > 0.0 {
                 velocity[p] = DVec3::ZERO;

@@ -21,7 +21,7 @@ fn delayed_pilot_is_held_until_it_fires_and_the_budget_still_closes() {
     s.pilots.delay = [0.1, 0.0, 0.0, 0.0];
     let model = Model::build(&s).unwrap();
     let p0 = model.pilots[0];
-    let (x0, v_launch) = (model.initial_position[p0], model.initial_velocity[p0]);
+    let (x0, v_launch) = (model.initial_position[p0], model.launch_velocity_of(p0));
     let mut obs = Pilot0(Vec::new());
     let out = Simulation::new(&s).unwrap().run_with(&mut obs).unwrap();
     let e0 = out.summary.energy.initial_j;

@@ -202,3 +202,30 @@ fn documented_scenario_keys_exist() {
     assert!(s.set("belts.law", "plastic").is_err());
     assert!(s.set("threads.rope.diameter", "1").is_err());
 }
+
+/// Node kinds follow the documented index layout, for even and odd N.
+#[test]
+fn node_kinds_follow_the_index_layout() {
+    use netcast_core::model::NodeKind;
+    for n in [10usize, 11] {
+        let mut s = Scenario::default();
+        s.net.nodes_per_edge = n;
+        let m = netcast_core::Model::build(&s).unwrap();
+        assert_eq!(m.kind(0), NodeKind::Mesh { i: 0, j: 0 });
+        assert_eq!(m.kind(n + 2), NodeKind::Mesh { i: 2, j: 1 });
+        if n % 2 == 0 {
+            assert_eq!(m.kind(n * n), NodeKind::Centre);
+            assert_eq!(m.centre, n * n);
+        } else {
+            assert_eq!(m.kind(m.centre), NodeKind::Mesh { i: n / 2, j: n / 2 });
+        }
+        for (k, &p) in m.pilots.iter().enumerate() {
+            assert_eq!(m.kind(p), NodeKind::Pilot(k));
+            assert!(m.launch_velocity_of(p).length() > 19.99);
+        }
+        let t = m.tether.as_ref().unwrap();
+        assert_eq!(m.kind(t.nodes[1] as usize), NodeKind::Tether(1));
+        assert_eq!(m.kind(*t.nodes.last().unwrap() as usize), NodeKind::Tether(120));
+        assert_eq!(m.launch_velocity.len(), 4);
+    }
+}

@@ -37,7 +37,7 @@ impl Topology {
         Topology {
             links: (0..l.len()).map(|i| (l.a[i] as usize, l.b[i] as usize, l.class[i])).collect(),
             belts: (0..model.belts.len()).map(|k| (model.belts.a[k] as usize, model.belts.b[k] as usize)).collect(),
-            kinds: model.kinds.clone(),
+            kinds: (0..model.node_count).map(|i| model.kind(i)).collect(),
             net_and_pilots: model.pilots[3] + 1,
             tether: model.tether.as_ref().map_or_else(Vec::new, |t| t.nodes.iter().map(|&n| n as usize).collect()),
             design_area: model.design_area,
