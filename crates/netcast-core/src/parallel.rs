@@ -9,8 +9,9 @@ use crate::model::Model;
 use rayon::prelude::*;
 use std::ops::Range;
 
-/// Node count from which element-wise node loops run in parallel.
-pub const PARALLEL_NODES: usize = 8192;
+/// Node count from which element-wise node loops run in parallel (about the node
+/// count of a net with [`crate::forces::PARALLEL_MIN`] links).
+pub const PARALLEL_NODES: usize = 16384;
 
 /// Folds `f` over the model's node blocks and combines the partial results with
 /// `join`, in block order.

@@ -19,9 +19,9 @@ fn run_on(threads: usize, s: &Scenario) -> (netcast_core::RunOutput, Vec<glam::D
 #[test]
 fn same_bits_on_one_and_two_threads() {
     let mut s = Scenario::default();
-    s.net.nodes_per_edge = 70; // 9660 links: above PARALLEL_MIN, so the passes split
-    s.duration = 0.01;
-    s.output.interval = 0.001;
+    s.net.nodes_per_edge = 130; // 33,540 links: above PARALLEL_MIN, so the passes split
+    s.duration = 0.004;
+    s.output.interval = 0.0005;
     let (a, pa) = run_on(1, &s);
     let (b, pb) = run_on(2, &s);
     let m = Simulation::new(&s).unwrap().model().links.len();

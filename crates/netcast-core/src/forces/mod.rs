@@ -24,8 +24,10 @@ use tear_belt::{belt_force, BeltLengths};
 use thread::segment_tension;
 
 /// Link count from which a model's force pass is split into blocks that run in
-/// parallel (below it, rayon's overhead exceeds the work).
-pub const PARALLEL_MIN: usize = 8192;
+/// parallel. Measured crossover (docs/performance.md): on two threads a step of the
+/// 100 x 100 net (20,124 links) ran at 0.63 times its one-thread speed, the
+/// 200 x 200 net (80,124 links) at 1.16 times.
+pub const PARALLEL_MIN: usize = 32768;
 
 /// Everything one force evaluation produces; reused from step to step.
 #[derive(Clone, Debug, Default)]
