@@ -695,8 +695,3 @@ fn kinetic_energy(state: &State) -> f64 {
         .map(|(v, &im)| 0.5 * v.length_squared() / im)
         .sum()
 }
-
-/// Convenience: the positions of the four pilot masses.
-pub fn pilot_positions(model: &Model, state: &State) -> [DVec3; 4] {
-    model.pilots.map(|p| state.position[p])
-}
