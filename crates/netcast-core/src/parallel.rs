@@ -27,3 +27,13 @@ pub fn reduce_node_blocks<T: Send>(
     let parts: Vec<T> = ranges.par_iter().map(|&(a, b)| f(a as usize..b as usize)).collect();
     parts.into_iter().reduce(join).expect("a model has at least one block")
 }
+
+/// Copies `from` into `to` (same length), in parallel chunks for long slices.
+pub fn copy<T: Copy + Send + Sync>(to: &mut [T], from: &[T]) {
+    const CHUNK: usize = 4096;
+    if to.len() >= PARALLEL_NODES {
+        to.par_chunks_mut(CHUNK).zip(from.par_chunks(CHUNK)).for_each(|(t, f)| t.copy_from_slice(f));
+    } else {
+        to.copy_from_slice(from);
+    }
+}

@@ -248,8 +248,8 @@ impl PreviousForces {
             (&mut self.belt_vector, &e.belt_vector),
             (&mut self.environment_force, &e.environment_force),
         ] {
-            to.clear();
-            to.extend_from_slice(from);
+            to.resize(from.len(), DVec3::ZERO);
+            crate::parallel::copy(to, from);
         }
         self.brake = e.brake;
     }
@@ -402,7 +402,7 @@ impl Simulation {
     /// out the tether, feed the metrics.
     pub fn step(&mut self) -> Result<(), SimError> {
         let fm = ForceModel { model: &self.model, brake: &self.brake, environment: self.environment.as_ref() };
-        self.previous_velocity.copy_from_slice(&self.state.velocity);
+        crate::parallel::copy(&mut self.previous_velocity, &self.state.velocity);
         self.previous.save(&self.current);
         self.stepper.step(&fm, &mut self.state, self.dt, &mut self.current);
         self.step += 1;
