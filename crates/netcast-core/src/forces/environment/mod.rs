@@ -2,7 +2,7 @@
 //!
 //! An [`Environment`] adds external forces (N) to each node, given the model (its
 //! masses and links), positions (m) and velocities (m/s). The energy budget counts
-//! their work, `W_environment`, by the same trapezoidal rule as every other force
+//! their work, `W_environment`, as the work the force does in the time scheme, like every other force
 //! (see [`crate::metrics::energy`]), so gravity shows up there as `-dU` and no
 //! potential term is needed: a new environment plugs in without touching the budget.
 //!
