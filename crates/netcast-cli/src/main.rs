@@ -265,7 +265,7 @@ fn run_command(cli: Cli) -> Result<(), Error> {
         }
         Command::Paper(a) => {
             let base = scenario_file::load(None, &a.overrides.set)?;
-            let cases = case::paper_cases(&base);
+            let cases = base.paper_cases().into_iter().map(|(name, s)| (name.to_string(), s)).collect();
             let title = "netcast paper: the reference net without and with control";
             run_cases(&a.out, title, cases, quiet)
         }

@@ -31,13 +31,6 @@ pub struct CaseResult {
     pub wall_s: f64,
 }
 
-/// The paper's four cases from a base scenario (the reference, with any overrides):
-/// `no-control` (no belts, free tether), `belts` (brake off), `brake` (belts off)
-/// and `both` (the paper's "control added").
-pub fn paper_cases(base: &Scenario) -> Vec<(String, Scenario)> {
-    base.paper_cases().into_iter().map(|(name, s)| (name.to_string(), s)).collect()
-}
-
 /// Runs one case and writes its data files and figures into `dir` (created).
 /// `progress` is told the fraction done, 0..=1, as the run goes.
 pub fn run_case(name: &str, scenario: &Scenario, dir: &Path, progress: &(dyn Fn(f64) + Sync)) -> Result<CaseResult> {

@@ -23,6 +23,6 @@ pub mod report;
 pub mod scenario_file;
 pub mod writers;
 
-pub use case::{paper_cases, run_case, CaseResult};
+pub use case::{run_case, CaseResult};
 pub use error::{Error, Result};
 pub use outdir::Staging;
