@@ -28,6 +28,29 @@ pub fn reduce_node_blocks<T: Send>(
     parts.into_iter().reduce(join).expect("a model has at least one block")
 }
 
+/// As [`reduce_node_blocks`], with each block also given its part of `data` (one
+/// entry per node) to change: the blocks run in parallel over disjoint parts.
+pub fn reduce_node_blocks_mut<T: Send, X: Send>(
+    model: &Model,
+    data: &mut [X],
+    f: impl Fn(Range<usize>, &mut [X]) -> T + Sync + Send,
+    join: impl Fn(T, T) -> T,
+) -> T {
+    let ranges = &model.schedule.node_ranges;
+    if ranges.len() <= 1 {
+        return f(0..model.node_count, data);
+    }
+    let mut parts = Vec::with_capacity(ranges.len());
+    let mut rest = data;
+    for &(a, b) in ranges {
+        let (part, tail) = std::mem::take(&mut rest).split_at_mut((b - a) as usize);
+        rest = tail;
+        parts.push((a as usize..b as usize, part));
+    }
+    let parts: Vec<T> = parts.into_par_iter().map(|(r, part)| f(r, part)).collect();
+    parts.into_iter().reduce(join).expect("a model has at least one block")
+}
+
 /// Copies `from` into `to` (same length), in parallel chunks for long slices.
 pub fn copy<T: Copy + Send + Sync>(to: &mut [T], from: &[T]) {
     const CHUNK: usize = 4096;

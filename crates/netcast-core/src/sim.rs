@@ -242,15 +242,16 @@ struct PreviousForces {
 }
 
 impl PreviousForces {
-    fn save(&mut self, e: &Evaluation) {
-        for (to, from) in [
-            (&mut self.damping_force, &e.damping_force),
-            (&mut self.belt_vector, &e.belt_vector),
-            (&mut self.environment_force, &e.environment_force),
-        ] {
-            to.resize(from.len(), DVec3::ZERO);
-            crate::parallel::copy(to, from);
-        }
+    /// Buffers sized for a model.
+    fn new(model: &Model) -> PreviousForces {
+        PreviousForces { damping_force: vec![DVec3::ZERO; model.node_count], ..PreviousForces::default() }
+    }
+    /// Keeps the forces of `e`, the evaluation at the start of a step. The per-node
+    /// arrays are swapped, not copied: every evaluation overwrites them whole.
+    fn save(&mut self, e: &mut Evaluation) {
+        std::mem::swap(&mut self.damping_force, &mut e.damping_force);
+        std::mem::swap(&mut self.environment_force, &mut e.environment_force);
+        self.belt_vector.clone_from(&e.belt_vector);
         self.brake = e.brake;
     }
 }
@@ -326,6 +327,7 @@ impl Simulation {
         let ad = model.design_area;
         let tracker =
             WorkingTracker::new(scenario.metrics.effective_fraction * ad, scenario.metrics.opening_fraction * ad);
+        let previous = PreviousForces::new(&model);
         let mut sim = Simulation {
             scenario: scenario.clone(),
             model,
@@ -333,7 +335,7 @@ impl Simulation {
             environment,
             state,
             current,
-            previous: PreviousForces::default(),
+            previous,
             stepper,
             dt,
             total_steps,
@@ -402,8 +404,9 @@ impl Simulation {
     /// out the tether, feed the metrics.
     pub fn step(&mut self) -> Result<(), SimError> {
         let fm = ForceModel { model: &self.model, brake: &self.brake, environment: self.environment.as_ref() };
-        crate::parallel::copy(&mut self.previous_velocity, &self.state.velocity);
-        self.previous.save(&self.current);
+        // `previous_velocity` holds the velocities at the start of the step already:
+        // the last pass of the previous step left them there.
+        self.previous.save(&mut self.current);
         self.stepper.step(&fm, &mut self.state, self.dt, &mut self.current);
         self.step += 1;
         self.force_evaluations += self.stepper.evaluations_per_step() as u64;
@@ -413,18 +416,6 @@ impl Simulation {
         let (old, new) = (&self.previous, &self.current);
         let (v0, v1) = (&self.previous_velocity, &self.state.velocity);
         let q = 0.25 * self.dt;
-        let damping = crate::parallel::reduce_node_blocks(
-            &self.model,
-            |r| {
-                let mut d = 0.0;
-                let (d0, d1) = (&old.damping_force[r.clone()], &new.damping_force[r.clone()]);
-                for (((d0, d1), v0), v1) in d0.iter().zip(d1).zip(&v0[r.clone()]).zip(&v1[r]) {
-                    d -= q * (*d0 + *d1).dot(*v0 + *v1);
-                }
-                d
-            },
-            |a, b| a + b,
-        );
         let belts = &self.model.belts;
         let mut belt_work = 0.0;
         for k in 0..belts.len() {
@@ -440,6 +431,30 @@ impl Simulation {
         for (i, (f0, f1)) in old.environment_force.iter().zip(&new.environment_force).enumerate() {
             environment += q * (*f0 + *f1).dot(v0[i] + v1[i]);
         }
+        // One pass over the nodes: the damping work, the centre of mass of the net
+        // (for the effective distance), and the velocities kept for the next step.
+        let (model, position) = (&self.model, &self.state.position);
+        let n_net = model.net_node_count;
+        let (damping, (net_mass, moment)) = crate::parallel::reduce_node_blocks_mut(
+            model,
+            &mut self.previous_velocity,
+            |r, v0| {
+                let mut d = 0.0;
+                let (d0, d1, v1) = (&old.damping_force[r.clone()], &new.damping_force[r.clone()], &v1[r.clone()]);
+                for (((d0, d1), v0), v1) in d0.iter().zip(d1).zip(v0.iter_mut()).zip(v1) {
+                    d -= q * (*d0 + *d1).dot(*v0 + *v1);
+                    *v0 = *v1;
+                }
+                let net = r.start.min(n_net)..r.end.min(n_net);
+                let (mut m, mut p) = (0.0, DVec3::ZERO);
+                for (&mi, x) in model.mass[net.clone()].iter().zip(&position[net]) {
+                    m += mi;
+                    p += *x * mi;
+                }
+                (d, (m, p))
+            },
+            |a, b| (a.0 + b.0, (a.1 .0 + b.1 .0, a.1 .1 + b.1 .1)),
+        );
         let d = &mut self.dissipation;
         d.damping += damping;
         d.belt_work += belt_work;
@@ -475,6 +490,7 @@ impl Simulation {
             {
                 let v = self.model.launch_velocity_of(p);
                 self.state.velocity[p] = v;
+                self.previous_velocity[p] = v;
                 self.state.inverse_mass[p] = 1.0 / self.model.mass[p];
                 self.launched_energy += 0.5 * self.model.mass[p] * v.length_squared();
                 released = true;
@@ -490,11 +506,11 @@ impl Simulation {
         let tensions = self.class_tensions();
         self.row_tension.raise(&tensions);
         self.flight_tension.raise(&tensions);
-        let com = centre_of_mass(&self.model, &self.state.position, &self.state.velocity);
-        if !com.position.is_finite() {
+        let com = moment / net_mass;
+        if !com.is_finite() {
             return Err(self.non_finite());
         }
-        self.tracker.push(self.state.time, self.current.spread_area, com.position.z);
+        self.tracker.push(self.state.time, self.current.spread_area, com.z);
         Ok(())
     }
 

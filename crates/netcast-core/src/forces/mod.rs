@@ -72,8 +72,9 @@ impl Evaluation {
     }
 }
 
-/// Evaluates the links `range` and adds their forces to the nodes: `force` and
-/// `damping` hold the nodes from `node_start` on, `tension` the links of `range`.
+/// Evaluates the links `range` and adds their forces to the nodes: `position`,
+/// `velocity`, `force` and `damping` hold the nodes from `node_start` on, `tension`
+/// the links of `range`.
 /// Returns the largest tension in each class.
 #[allow(clippy::too_many_arguments)]
 #[inline]
@@ -89,7 +90,7 @@ fn add_links(
 ) -> [f64; 5] {
     let mut max = [0.0f64; 5];
     for (t, l) in tension.iter_mut().zip(range.0 as usize..range.1 as usize) {
-        let (a, b) = (links.a[l] as usize, links.b[l] as usize);
+        let (a, b) = (links.a[l] as usize - node_start, links.b[l] as usize - node_start);
         let s = segment_tension(
             position[a],
             position[b],
@@ -106,13 +107,17 @@ fn add_links(
         let c = links.class[l] as usize;
         max[c] = max[c].max(s.tension);
         let (f, d) = (s.direction * s.tension, s.direction * s.damping_tension);
-        let (a, b) = (a - node_start, b - node_start);
         force[a] += f;
         force[b] -= f;
         damping[a] += d;
         damping[b] -= d;
     }
     max
+}
+
+/// The larger of two per-class tension maxima, class by class.
+fn max_tensions(a: [f64; 5], b: [f64; 5]) -> [f64; 5] {
+    std::array::from_fn(|c| a[c].max(b[c]))
 }
 
 /// Per-belt lengths.
@@ -135,36 +140,72 @@ pub struct ForceModel<'a> {
 impl ForceModel<'_> {
     /// Evaluates all forces at time `time` (s) and trial positions and velocities,
     /// with the committed history of `state` (belt maxima, payout), into `out`.
-    /// This is the one force path: every integrator and the run loop call it.
+    /// This is the one force path: every integrator and the run loop call it, or
+    /// its two halves [`ForceModel::block_links`] and [`ForceModel::finish`].
     pub fn evaluate(&self, state: &State, time: f64, position: &[DVec3], velocity: &[DVec3], out: &mut Evaluation) {
-        let (model, brake, environment) = (self.model, self.brake, self.environment);
-
-        let links = &model.links;
-        let sched = &model.schedule;
+        let sched = &self.model.schedule;
         // The blocks: each owns its nodes' forces and its links' tensions.
         let mut tasks = Vec::with_capacity(sched.node_ranges.len());
         {
             let (mut force, mut damping) = (&mut out.force[..], &mut out.damping_force[..]);
             let mut tension = &mut out.tension[..];
-            for (&(n0, n1), &(l0, l1)) in sched.node_ranges.iter().zip(&sched.link_ranges) {
+            for (k, (&(n0, n1), &(l0, l1))) in sched.node_ranges.iter().zip(&sched.link_ranges).enumerate() {
                 let (f, rest_f) = std::mem::take(&mut force).split_at_mut((n1 - n0) as usize);
                 let (d, rest_d) = std::mem::take(&mut damping).split_at_mut((n1 - n0) as usize);
                 let (t, rest_t) = std::mem::take(&mut tension).split_at_mut((l1 - l0) as usize);
                 (force, damping, tension) = (rest_f, rest_d, rest_t);
-                tasks.push((n0 as usize, (l0, l1), f, d, t));
+                tasks.push((k, f, d, t));
             }
         }
-        let block = |(n0, range, f, d, t): (usize, (u32, u32), &mut [DVec3], &mut [DVec3], &mut [f64])| {
-            f.fill(DVec3::ZERO);
-            d.fill(DVec3::ZERO);
-            add_links(links, range, n0, position, velocity, f, d, t)
+        let block = |(k, f, d, t): (usize, &mut [DVec3], &mut [DVec3], &mut [f64])| {
+            let (n0, n1) = sched.node_ranges[k];
+            let r = n0 as usize..n1 as usize;
+            self.block_links(k, &position[r.clone()], &velocity[r], f, d, t)
         };
-        let join = |a: [f64; 5], b: [f64; 5]| -> [f64; 5] { std::array::from_fn(|c| a[c].max(b[c])) };
         let max = if tasks.len() > 1 {
-            tasks.into_par_iter().map(block).reduce(|| [0.0; 5], join)
+            tasks.into_par_iter().map(block).reduce(|| [0.0; 5], max_tensions)
         } else {
-            tasks.into_iter().map(block).fold([0.0; 5], join)
+            tasks.into_iter().map(block).fold([0.0; 5], max_tensions)
         };
+        self.finish(state, time, position, velocity, out, max);
+    }
+
+    /// The first half of [`ForceModel::evaluate`]: the links interior to node block
+    /// `block` of the model's [`crate::model::LinkSchedule`], written to that
+    /// block's nodes. `position`, `velocity`, `force` and `damping` hold the
+    /// block's nodes, `tension` its links. Blocks touch disjoint nodes, so they
+    /// may run in parallel. Returns the largest tension in each class.
+    pub fn block_links(
+        &self,
+        block: usize,
+        position: &[DVec3],
+        velocity: &[DVec3],
+        force: &mut [DVec3],
+        damping: &mut [DVec3],
+        tension: &mut [f64],
+    ) -> [f64; 5] {
+        let sched = &self.model.schedule;
+        force.fill(DVec3::ZERO);
+        damping.fill(DVec3::ZERO);
+        let n0 = sched.node_ranges[block].0 as usize;
+        add_links(&self.model.links, sched.link_ranges[block], n0, position, velocity, force, damping, tension)
+    }
+
+    /// The second half of [`ForceModel::evaluate`], once every block's links are in
+    /// `out`: the links between blocks, the belts, the spread area, the brake and
+    /// the environment. `block_max` is the largest tension per class over the blocks.
+    pub fn finish(
+        &self,
+        state: &State,
+        time: f64,
+        position: &[DVec3],
+        velocity: &[DVec3],
+        out: &mut Evaluation,
+        block_max: [f64; 5],
+    ) {
+        let (model, brake, environment) = (self.model, self.brake, self.environment);
+        let links = &model.links;
+        let sched = &model.schedule;
         let (b0, b1) = sched.boundary;
         let boundary = add_links(
             links,
@@ -176,7 +217,7 @@ impl ForceModel<'_> {
             &mut out.damping_force,
             &mut out.tension[b0 as usize..b1 as usize],
         );
-        out.max_tension = join(max, boundary);
+        out.max_tension = max_tensions(block_max, boundary);
         // Belts, in order.
         let belts = &model.belts;
         let law = model.belt_params.law;

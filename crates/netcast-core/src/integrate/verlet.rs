@@ -45,28 +45,52 @@ impl TimeStepper for VelocityVerlet {
                 *v += *f * (im * half);
             }
         };
-        if n >= PARALLEL_NODES {
-            // Element-wise: any partition gives the same bits.
-            const C: usize = 4096;
-            state
-                .position
-                .par_chunks_mut(C)
-                .zip(state.velocity.par_chunks_mut(C))
-                .zip(self.predicted.par_chunks_mut(C))
-                .zip(evaluation.force.par_chunks(C))
-                .zip(state.inverse_mass.par_chunks(C))
-                .for_each(|((((x, v), p), f), im)| first(x, v, p, f, im));
-        } else {
-            first(
-                &mut state.position,
-                &mut state.velocity,
-                &mut self.predicted,
-                &evaluation.force,
-                &state.inverse_mass,
-            );
+        // The first kick, the drift and the prediction run block by block, each block
+        // then evaluating its interior links at once (one parallel pass, not two):
+        // a block's links touch only its own nodes, and the kick is element-wise, so
+        // the bits are those of two separate passes.
+        let sched = &forces.model.schedule;
+        let mut tasks = Vec::with_capacity(sched.node_ranges.len());
+        {
+            let (mut x, mut v, mut p) = (&mut state.position[..], &mut state.velocity[..], &mut self.predicted[..]);
+            let (mut f, mut d, mut t) =
+                (&mut evaluation.force[..], &mut evaluation.damping_force[..], &mut evaluation.tension[..]);
+            let mut im = &state.inverse_mass[..];
+            for (k, (&(n0, n1), &(l0, l1))) in sched.node_ranges.iter().zip(&sched.link_ranges).enumerate() {
+                let (nn, nl) = ((n1 - n0) as usize, (l1 - l0) as usize);
+                let (xk, xr) = std::mem::take(&mut x).split_at_mut(nn);
+                let (vk, vr) = std::mem::take(&mut v).split_at_mut(nn);
+                let (pk, pr) = std::mem::take(&mut p).split_at_mut(nn);
+                let (fk, fr) = std::mem::take(&mut f).split_at_mut(nn);
+                let (dk, dr) = std::mem::take(&mut d).split_at_mut(nn);
+                let (tk, tr) = std::mem::take(&mut t).split_at_mut(nl);
+                let (ik, ir) = im.split_at(nn);
+                (x, v, p, f, d, t, im) = (xr, vr, pr, fr, dr, tr, ir);
+                tasks.push((k, xk, vk, pk, fk, dk, tk, ik));
+            }
         }
+        type Task<'a> = (
+            usize,
+            &'a mut [DVec3],
+            &'a mut [DVec3],
+            &'a mut [DVec3],
+            &'a mut [DVec3],
+            &'a mut [DVec3],
+            &'a mut [f64],
+            &'a [f64],
+        );
+        let block = |(k, x, v, p, f, d, t, im): Task<'_>| {
+            first(x, v, p, f, im);
+            forces.block_links(k, x, p, f, d, t)
+        };
+        let join = |a: [f64; 5], b: [f64; 5]| -> [f64; 5] { std::array::from_fn(|c| a[c].max(b[c])) };
+        let max = if tasks.len() > 1 {
+            tasks.into_par_iter().map(block).reduce(|| [0.0; 5], join)
+        } else {
+            tasks.into_iter().map(block).fold([0.0; 5], join)
+        };
         let t = state.time + dt;
-        forces.evaluate(state, t, &state.position, &self.predicted, evaluation);
+        forces.finish(state, t, &state.position, &self.predicted, evaluation, max);
         if n >= PARALLEL_NODES {
             const C: usize = 4096;
             state
