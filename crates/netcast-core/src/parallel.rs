@@ -60,3 +60,29 @@ pub fn copy<T: Copy + Send + Sync>(to: &mut [T], from: &[T]) {
         to.copy_from_slice(from);
     }
 }
+
+/// Runs `f` on this thread while another worker of the pool, if one is idle, spins
+/// until `f` is done, so that it is awake for the parallel pass that follows.
+///
+/// For the serial parts of a step between two parallel passes: an idle rayon
+/// worker goes to sleep after a few microseconds, and on this project's virtual
+/// machines waking it took about as long as a pass of the 100 x 100 net. Around
+/// the serial part of the force pass this made a step of the 200 x 200 net on two
+/// threads 1.36 times faster (docs/performance.md). If no worker takes the spinning
+/// half, this thread finds it already done when `f` returns.
+pub fn keep_warm<R: Send>(f: impl FnOnce() -> R + Send) -> R {
+    let done = std::sync::atomic::AtomicBool::new(false);
+    let (r, ()) = rayon::join(
+        || {
+            let r = f();
+            done.store(true, std::sync::atomic::Ordering::Release);
+            r
+        },
+        || {
+            while !done.load(std::sync::atomic::Ordering::Acquire) {
+                std::hint::spin_loop();
+            }
+        },
+    );
+    r
+}

@@ -194,7 +194,25 @@ impl ForceModel<'_> {
     /// The second half of [`ForceModel::evaluate`], once every block's links are in
     /// `out`: the links between blocks, the belts, the spread area, the brake and
     /// the environment. `block_max` is the largest tension per class over the blocks.
+    /// It runs on this thread; for a model of several blocks an idle worker is kept
+    /// awake meanwhile for the parallel pass that follows ([`crate::parallel::keep_warm`]).
     pub fn finish(
+        &self,
+        state: &State,
+        time: f64,
+        position: &[DVec3],
+        velocity: &[DVec3],
+        out: &mut Evaluation,
+        block_max: [f64; 5],
+    ) {
+        if self.model.schedule.node_ranges.len() > 1 {
+            crate::parallel::keep_warm(|| self.finish_here(state, time, position, velocity, out, block_max));
+        } else {
+            self.finish_here(state, time, position, velocity, out, block_max);
+        }
+    }
+
+    fn finish_here(
         &self,
         state: &State,
         time: f64,

@@ -16,7 +16,6 @@
 use super::TimeStepper;
 use crate::forces::Evaluation;
 use crate::forces::ForceModel;
-use crate::parallel::PARALLEL_NODES;
 use crate::state::State;
 use glam::DVec3;
 use rayon::prelude::*;
@@ -91,17 +90,15 @@ impl TimeStepper for VelocityVerlet {
         };
         let t = state.time + dt;
         forces.finish(state, t, &state.position, &self.predicted, evaluation, max);
-        if n >= PARALLEL_NODES {
-            const C: usize = 4096;
-            state
-                .velocity
-                .par_chunks_mut(C)
-                .zip(evaluation.force.par_chunks(C))
-                .zip(state.inverse_mass.par_chunks(C))
-                .for_each(|((v, f), im)| last(v, f, im));
-        } else {
-            last(&mut state.velocity, &evaluation.force, &state.inverse_mass);
-        }
+        // The last kick over the same node blocks, so that each thread finds its
+        // nodes in its own cache.
+        let (f, im) = (&evaluation.force, &state.inverse_mass);
+        crate::parallel::reduce_node_blocks_mut(
+            forces.model,
+            &mut state.velocity,
+            |r, v| last(v, &f[r.clone()], &im[r]),
+            |_, _| (),
+        );
         state.time = t;
     }
     fn evaluations_per_step(&self) -> usize {
