@@ -61,16 +61,19 @@ pub fn copy<T: Copy + Send + Sync>(to: &mut [T], from: &[T]) {
     }
 }
 
-/// Runs `f` on this thread while another worker of the pool, if one is idle, spins
-/// until `f` is done, so that it is awake for the parallel pass that follows.
+/// Runs `f`, a serial part of a step between two parallel passes, on this thread.
+/// When the model runs in parallel (several node blocks), another worker of the
+/// pool, if one is idle, spins until `f` is done, so that it is awake for the
+/// pass that follows; if none takes the spinning half, this thread finds it done.
 ///
-/// For the serial parts of a step between two parallel passes: an idle rayon
-/// worker goes to sleep after a few microseconds, and on this project's virtual
-/// machines waking it took about as long as a pass of the 100 x 100 net. Around
-/// the serial part of the force pass this made a step of the 200 x 200 net on two
-/// threads 1.36 times faster (docs/performance.md). If no worker takes the spinning
-/// half, this thread finds it already done when `f` returns.
-pub fn keep_warm<R: Send>(f: impl FnOnce() -> R + Send) -> R {
+/// An idle rayon worker goes to sleep after a few microseconds, and on this
+/// project's virtual machines waking it took about as long as a pass of the
+/// 100 x 100 net: around the serial part of the force pass, the last kick of that
+/// net on two threads went from 19-29 us to 11-13 us (docs/performance.md).
+pub fn serial_between_passes<R: Send>(model: &Model, f: impl FnOnce() -> R + Send) -> R {
+    if model.schedule.node_ranges.len() <= 1 {
+        return f();
+    }
     let done = std::sync::atomic::AtomicBool::new(false);
     let (r, ()) = rayon::join(
         || {

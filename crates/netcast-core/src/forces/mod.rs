@@ -116,7 +116,7 @@ fn add_links(
 }
 
 /// The larger of two per-class tension maxima, class by class.
-fn max_tensions(a: [f64; 5], b: [f64; 5]) -> [f64; 5] {
+pub(crate) fn max_tensions(a: [f64; 5], b: [f64; 5]) -> [f64; 5] {
     std::array::from_fn(|c| a[c].max(b[c]))
 }
 
@@ -195,7 +195,8 @@ impl ForceModel<'_> {
     /// `out`: the links between blocks, the belts, the spread area, the brake and
     /// the environment. `block_max` is the largest tension per class over the blocks.
     /// It runs on this thread; for a model of several blocks an idle worker is kept
-    /// awake meanwhile for the parallel pass that follows ([`crate::parallel::keep_warm`]).
+    /// awake meanwhile for the parallel pass that follows
+    /// ([`crate::parallel::serial_between_passes`]).
     pub fn finish(
         &self,
         state: &State,
@@ -205,13 +206,12 @@ impl ForceModel<'_> {
         out: &mut Evaluation,
         block_max: [f64; 5],
     ) {
-        if self.model.schedule.node_ranges.len() > 1 {
-            crate::parallel::keep_warm(|| self.finish_here(state, time, position, velocity, out, block_max));
-        } else {
-            self.finish_here(state, time, position, velocity, out, block_max);
-        }
+        crate::parallel::serial_between_passes(self.model, || {
+            self.finish_here(state, time, position, velocity, out, block_max)
+        })
     }
 
+    #[allow(clippy::too_many_arguments)]
     fn finish_here(
         &self,
         state: &State,

@@ -12,6 +12,12 @@
 //! are evaluated at the predicted `v~`, whose error is O(dt^2), so the scheme stays
 //! second order (Groot and Warren's modified velocity Verlet with lambda = 1).
 //! Without damping it is the plain symplectic velocity Verlet.
+//!
+//! A step runs in three phases, the node passes over the model's node blocks
+//! ([`crate::model::LinkSchedule`], in parallel for large nets): the first kick, the
+//! drift and the prediction of a block followed at once by its own links
+//! ([`ForceModel::block_links`]); then, serially, the links between blocks, belts,
+//! brake and environment ([`ForceModel::finish`]); then the last kick.
 
 use super::TimeStepper;
 use crate::forces::Evaluation;
@@ -82,7 +88,7 @@ impl TimeStepper for VelocityVerlet {
             first(x, v, p, f, im);
             forces.block_links(k, x, p, f, d, t)
         };
-        let join = |a: [f64; 5], b: [f64; 5]| -> [f64; 5] { std::array::from_fn(|c| a[c].max(b[c])) };
+        let join = crate::forces::max_tensions;
         let max = if tasks.len() > 1 {
             tasks.into_par_iter().map(block).reduce(|| [0.0; 5], join)
         } else {
