@@ -711,3 +711,29 @@ fn kinetic_energy(state: &State) -> f64 {
         .map(|(v, &im)| 0.5 * v.length_squared() / im)
         .sum()
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The energy budget takes the velocities at the start of a step from
+    /// `previous_velocity`, which the budget pass of the step before fills. Anything
+    /// that changes a velocity between steps (a pilot mass firing) must change it
+    /// there too, or the next step's work integrals use a stale velocity.
+    #[test]
+    fn start_velocities_follow_the_state_through_a_pilot_firing() {
+        let mut s = Scenario::default();
+        s.duration = 0.02;
+        s.pilots.delay = [0.01, 0.0, 0.0, 0.0];
+        s.environment.kind = EnvironmentKind::Ground;
+        let mut sim = Simulation::new(&s).unwrap();
+        let p = sim.model.pilots[0];
+        let mut fired = false;
+        while !sim.is_finished() {
+            sim.step().unwrap();
+            fired |= sim.state.velocity[p] != DVec3::ZERO;
+            assert_eq!(sim.previous_velocity, sim.state.velocity, "after step {}", sim.step);
+        }
+        assert!(fired, "the late pilot fired within the run");
+    }
+}
