@@ -439,17 +439,19 @@ impl Simulation {
             model,
             &mut self.previous_velocity,
             |r, v0| {
-                let mut d = 0.0;
+                // The net's nodes first, with the centre of mass in the same loop (its
+                // sums and the damping sum run side by side), then the tether's.
+                let (mut d, mut m, mut p) = (0.0, 0.0, DVec3::ZERO);
+                let split = n_net.clamp(r.start, r.end) - r.start;
                 let (d0, d1, v1) = (&old.damping_force[r.clone()], &new.damping_force[r.clone()], &v1[r.clone()]);
-                for (((d0, d1), v0), v1) in d0.iter().zip(d1).zip(v0.iter_mut()).zip(v1) {
-                    d -= q * (*d0 + *d1).dot(*v0 + *v1);
-                    *v0 = *v1;
-                }
-                let net = r.start.min(n_net)..r.end.min(n_net);
-                let (mut m, mut p) = (0.0, DVec3::ZERO);
-                for (&mi, x) in model.mass[net.clone()].iter().zip(&position[net]) {
-                    m += mi;
-                    p += *x * mi;
+                let (mass, x) = (&model.mass[r.clone()], &position[r]);
+                for (i, v0) in v0.iter_mut().enumerate() {
+                    d -= q * (d0[i] + d1[i]).dot(*v0 + v1[i]);
+                    *v0 = v1[i];
+                    if i < split {
+                        m += mass[i];
+                        p += x[i] * mass[i];
+                    }
                 }
                 (d, (m, p))
             },
