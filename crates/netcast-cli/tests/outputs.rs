@@ -15,7 +15,7 @@ fn well_formed(xml: &str) -> bool {
         let Some(j) = rest[i..].find('>') else { return false };
         let tag = &rest[i + 1..i + j];
         rest = &rest[i + j + 1..];
-        if tag.matches('"').count() % 2 != 0 {
+        if !tag.matches('"').count().is_multiple_of(2) {
             return false;
         }
         if tag.starts_with('?') || tag.starts_with('!') {

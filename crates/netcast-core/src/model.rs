@@ -317,7 +317,7 @@ impl Model {
                 design.push(DVec3::new((i as f64 - half) * h, (j as f64 - half) * h, 0.0));
             }
         }
-        let centre = if n % 2 == 0 {
+        let centre = if n.is_multiple_of(2) {
             kinds.push(NodeKind::Centre);
             design.push(DVec3::ZERO);
             n * n
@@ -373,7 +373,7 @@ impl Model {
                 }
             };
             for k in 0..n - 1 {
-                if n % 2 == 0 && k == n / 2 - 1 {
+                if n.is_multiple_of(2) && k == n / 2 - 1 {
                     diagonal_segments.push((node(k), centre));
                     diagonal_segments.push((centre, node(k + 1)));
                 } else {

@@ -640,7 +640,7 @@ impl Simulation {
     pub fn run_with(mut self, observer: &mut dyn Observer) -> Result<RunOutput, SimError> {
         let mut next_snapshot = 0usize;
         loop {
-            let is_row = self.step % self.steps_per_row == 0 || self.is_finished();
+            let is_row = self.step.is_multiple_of(self.steps_per_row) || self.is_finished();
             let snapshot = if self.snapshot_steps.get(next_snapshot) == Some(&self.step) {
                 next_snapshot += 1;
                 Some(next_snapshot - 1)

@@ -129,7 +129,7 @@ impl Observer for Recorder<'_> {
             self.snapshots.push(snap(k));
         }
         if f.row.is_some() {
-            if self.row % self.every == 0 {
+            if self.row.is_multiple_of(self.every) {
                 self.animation.push(snap(self.row));
             }
             let file = format!("vtk/frame_{:05}.vtp", self.row);
