@@ -3,41 +3,70 @@
 //! comparison.
 //!
 //! Memory is counted by the binary's global allocator ([`PeakAlloc`]): the peak of
-//! live heap bytes while a size's simulation is built and stepped, from a reset
-//! just before it. It is exact and does not depend on what else runs.
+//! the heap bytes that the measuring thread has live while a size's simulation is
+//! built and stepped, from a reset just before it. Each thread keeps its own count,
+//! so the allocations of other threads (the idle pool workers' bookkeeping moved
+//! a global count by up to 3.8 KB from run to run) do not enter it; the
+//! simulation's arrays are all allocated by the thread that builds it.
+//!
+//! Speed on a shared machine moves from minute to minute, so `--rounds K` measures
+//! every size (and the paper comparison) K times, the sizes in turn within a round,
+//! and reports the medians; `--against-one-thread` also times each size on a
+//! one-thread pool right after the pool's own run, in every round, and reports the
+//! median of the per-round ratios: the two are measured in the same minutes.
 
 use netcast_core::{Scenario, Simulation};
 use serde::Serialize;
 use std::alloc::{GlobalAlloc, Layout, System};
-use std::sync::atomic::{AtomicUsize, Ordering};
+use std::cell::Cell;
 use std::time::Instant;
 
-/// The system allocator, counting live and peak heap bytes.
+/// The system allocator, counting live and peak heap bytes per thread.
 pub struct PeakAlloc;
 
-static LIVE: AtomicUsize = AtomicUsize::new(0);
-static PEAK: AtomicUsize = AtomicUsize::new(0);
+thread_local! {
+    /// Bytes allocated minus bytes freed by this thread, and their peak since the
+    /// last reset. Memory freed by another thread than the one that allocated it
+    /// stays counted here: the count errs high, never low.
+    static COUNT: Cell<(isize, isize)> = const { Cell::new((0, 0)) };
+}
+
+/// Adds `delta` bytes to this thread's live count. Does nothing while the thread
+/// is being torn down (its count is gone).
+fn count(delta: isize) {
+    let _ = COUNT.try_with(|c| {
+        let (live, peak) = c.get();
+        let live = live + delta;
+        c.set((live, peak.max(live)));
+    });
+}
 
 unsafe impl GlobalAlloc for PeakAlloc {
     unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
         let p = System.alloc(layout);
         if !p.is_null() {
-            let live = LIVE.fetch_add(layout.size(), Ordering::Relaxed) + layout.size();
-            PEAK.fetch_max(live, Ordering::Relaxed);
+            count(layout.size() as isize);
         }
         p
     }
     unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
         System.dealloc(ptr, layout);
-        LIVE.fetch_sub(layout.size(), Ordering::Relaxed);
+        count(-(layout.size() as isize));
     }
 }
 
-/// Resets the peak to the bytes live now and returns that baseline.
-fn reset_peak() -> usize {
-    let live = LIVE.load(Ordering::Relaxed);
-    PEAK.store(live, Ordering::Relaxed);
-    live
+/// Resets this thread's peak to its bytes live now and returns that baseline.
+fn reset_peak() -> isize {
+    COUNT.with(|c| {
+        let (live, _) = c.get();
+        c.set((live, live));
+        live
+    })
+}
+
+/// This thread's peak live bytes since the last reset.
+fn peak() -> isize {
+    COUNT.with(|c| c.get().1)
 }
 
 /// One size's measurement.
@@ -65,6 +94,12 @@ pub struct SizeResult {
     pub peak_memory_bytes: usize,
     /// Peak heap bytes per node.
     pub bytes_per_node: f64,
+    /// Steps per second in each round, in round order (`steps_per_s` is their median).
+    pub steps_per_s_rounds: Vec<f64>,
+    /// Median over the rounds of steps/s on the pool against steps/s on one thread
+    /// (with `--against-one-thread`).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub speedup_vs_one_thread: Option<f64>,
 }
 
 /// The whole benchmark.
@@ -72,8 +107,13 @@ pub struct SizeResult {
 pub struct BenchResult {
     /// netcast version.
     pub version: &'static str,
-    /// Wall time of the 4-case, 5 s paper comparison run in parallel, s.
+    /// Wall time of the 4-case, 5 s paper comparison run in parallel, s (the median
+    /// over the rounds; null with `--no-paper`).
     pub paper_comparison_wall_s: f64,
+    /// The paper comparison's wall time in each round, s.
+    pub paper_comparison_wall_s_rounds: Vec<f64>,
+    /// Rounds measured.
+    pub rounds: usize,
     /// One entry per size.
     pub sizes: Vec<SizeResult>,
 }
@@ -96,7 +136,7 @@ pub fn measure_size(n: usize, seconds: f64) -> Result<SizeResult, netcast_core::
         steps += 1;
     }
     let wall = start.elapsed().as_secs_f64();
-    let peak = PEAK.load(Ordering::Relaxed) - base;
+    let peak = (peak() - base).max(0) as usize;
     let summary = sim.summary();
     let evals_per_step = (summary.force_evaluations - 1) as f64 / summary.steps as f64;
     let segments = sim.model().links.len();
@@ -114,6 +154,8 @@ pub fn measure_size(n: usize, seconds: f64) -> Result<SizeResult, netcast_core::
         threads: rayon::current_num_threads(),
         peak_memory_bytes: peak,
         bytes_per_node: peak as f64 / sim.model().node_count as f64,
+        steps_per_s_rounds: vec![steps_per_s],
+        speedup_vs_one_thread: None,
     })
 }
 
@@ -126,22 +168,103 @@ pub fn paper_comparison_wall() -> Result<f64, netcast_core::SimError> {
     Ok(start.elapsed().as_secs_f64())
 }
 
+/// What to measure.
+#[derive(Clone, Debug)]
+pub struct Options {
+    /// Nodes per edge of each net.
+    pub sizes: Vec<usize>,
+    /// Wall time to step each size for in each round, s.
+    pub seconds: f64,
+    /// Whether to time the 4-case paper comparison.
+    pub paper: bool,
+    /// Rounds, at least 1.
+    pub rounds: usize,
+    /// Whether to time each size on one thread too.
+    pub against_one_thread: bool,
+}
+
+/// The median of a non-empty list.
+fn median(values: &[f64]) -> f64 {
+    let mut v = values.to_vec();
+    v.sort_by(f64::total_cmp);
+    let m = v.len() / 2;
+    if v.len() % 2 == 1 {
+        v[m]
+    } else {
+        0.5 * (v[m - 1] + v[m])
+    }
+}
+
 /// Runs the benchmark.
-pub fn run(sizes: &[usize], seconds: f64, paper: bool) -> Result<BenchResult, netcast_core::SimError> {
-    let sizes = sizes.iter().map(|&n| measure_size(n, seconds)).collect::<Result<Vec<_>, _>>()?;
-    let paper_comparison_wall_s = if paper { paper_comparison_wall()? } else { f64::NAN };
-    Ok(BenchResult { version: netcast_core::VERSION, paper_comparison_wall_s, sizes })
+pub fn run(o: &Options) -> Result<BenchResult, netcast_core::SimError> {
+    let one_thread = if o.against_one_thread {
+        Some(rayon::ThreadPoolBuilder::new().num_threads(1).build().expect("a one-thread pool can be built"))
+    } else {
+        None
+    };
+    let mut rounds: Vec<Vec<SizeResult>> = (0..o.sizes.len()).map(|_| Vec::new()).collect();
+    let mut ratios: Vec<Vec<f64>> = vec![Vec::new(); o.sizes.len()];
+    let mut walls = Vec::new();
+    for _ in 0..o.rounds.max(1) {
+        for (k, &n) in o.sizes.iter().enumerate() {
+            let r = measure_size(n, o.seconds)?;
+            if let Some(pool) = &one_thread {
+                let single = pool.install(|| rayon::scope(|_| measure_size(n, o.seconds)))?;
+                ratios[k].push(r.steps_per_s / single.steps_per_s);
+            }
+            rounds[k].push(r);
+        }
+        if o.paper {
+            walls.push(paper_comparison_wall()?);
+        }
+    }
+    let sizes = rounds
+        .into_iter()
+        .zip(ratios)
+        .map(|(rs, ratio)| {
+            let per_round: Vec<f64> = rs.iter().map(|r| r.steps_per_s).collect();
+            let steps_per_s = median(&per_round);
+            let first = &rs[0];
+            let segment_evals_per_s = first.segment_evals_per_s / first.steps_per_s * steps_per_s;
+            let peak = rs.iter().map(|r| r.peak_memory_bytes).max().unwrap_or(0);
+            SizeResult {
+                steps: rs.iter().map(|r| r.steps).sum(),
+                steps_per_s,
+                segment_evals_per_s,
+                ns_per_segment_eval: 1e9 / segment_evals_per_s,
+                peak_memory_bytes: peak,
+                bytes_per_node: peak as f64 / first.nodes as f64,
+                speedup_vs_one_thread: (!ratio.is_empty()).then(|| median(&ratio)),
+                steps_per_s_rounds: per_round,
+                ..*first
+            }
+        })
+        .collect();
+    let paper_comparison_wall_s = if walls.is_empty() { f64::NAN } else { median(&walls) };
+    Ok(BenchResult {
+        version: netcast_core::VERSION,
+        paper_comparison_wall_s,
+        paper_comparison_wall_s_rounds: walls,
+        rounds: o.rounds.max(1),
+        sizes,
+    })
 }
 
 /// The result as a table for the terminal.
 pub fn table(r: &BenchResult) -> String {
-    let mut out = format!(
-        "{:>5} {:>7} {:>8} {:>10} {:>10} {:>12} {:>8} {:>7} {:>12} {:>8}\n",
+    let mut out = String::new();
+    if r.rounds > 1 {
+        out += &format!("medians of {} rounds\n", r.rounds);
+    }
+    out += &format!(
+        "{:>5} {:>7} {:>8} {:>10} {:>10} {:>12} {:>8} {:>7} {:>12} {:>8}",
         "N", "nodes", "segments", "dt s", "steps/s", "seg evals/s", "ns/eval", "threads", "peak bytes", "B/node"
     );
+    let against = r.sizes.iter().any(|s| s.speedup_vs_one_thread.is_some());
+    out += if against { "  vs 1 thread\n" } else { "\n" };
     for s in &r.sizes {
         out += &format!(
-            "{:>5} {:>7} {:>8} {:>10.3e} {:>10.0} {:>12.3e} {:>8.2} {:>7} {:>12} {:>8.0}\n",
+            "{:>5} {:>7} {:>8} {:>10.3e} {:>10.0} {:>12.3e} {:>8.2} {:>7} {:>12} {:>8.0}",
             s.nodes_per_edge,
             s.nodes,
             s.segments,
@@ -153,9 +276,43 @@ pub fn table(r: &BenchResult) -> String {
             s.peak_memory_bytes,
             s.bytes_per_node
         );
+        out += &match s.speedup_vs_one_thread {
+            Some(x) => format!("  {x:>11.2}\n"),
+            None => "\n".to_string(),
+        };
     }
     if r.paper_comparison_wall_s.is_finite() {
         out += &format!("paper comparison (4 cases x 5 s, in parallel): {:.2} s wall\n", r.paper_comparison_wall_s);
     }
     out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The count is this thread's: another thread's allocation, made and held
+    /// while this one measures, does not enter it.
+    #[test]
+    fn peak_counts_only_this_threads_allocations() {
+        let barrier = std::sync::Barrier::new(2);
+        let measured = std::thread::scope(|s| {
+            s.spawn(|| {
+                barrier.wait(); // this thread has reset its count
+                let big = std::hint::black_box(vec![1u8; 1 << 20]);
+                barrier.wait(); // held while that thread measures
+                barrier.wait();
+                drop(big);
+            });
+            let base = reset_peak();
+            barrier.wait();
+            barrier.wait(); // the other thread now holds 1 MiB
+            let mine = std::hint::black_box(vec![1u8; 1000]);
+            let measured = peak() - base;
+            drop(mine);
+            barrier.wait();
+            measured
+        });
+        assert_eq!(measured, 1000, "only the 1000 bytes this thread allocated");
+    }
 }

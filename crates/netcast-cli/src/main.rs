@@ -119,6 +119,12 @@ struct BenchArgs {
     /// Skip the 4-case paper comparison (about 20 s of CPU).
     #[arg(long)]
     no_paper: bool,
+    /// Measure everything this many times, the sizes in turn, and report medians.
+    #[arg(long, default_value_t = 1, value_parser = clap::value_parser!(u16).range(1..=100))]
+    rounds: u16,
+    /// Also time each size on one thread in every round, and report the median ratio.
+    #[arg(long)]
+    against_one_thread: bool,
 }
 
 #[derive(Args)]
@@ -324,8 +330,14 @@ fn run_command(cli: Cli) -> Result<(), Error> {
                 });
             }
             let sizes: Vec<usize> = a.sizes.iter().map(|&n| n as usize).collect();
-            let result = bench::run(&sizes, a.seconds, !a.no_paper)
-                .map_err(|e| Error::Simulation { case: "bench".into(), source: e })?;
+            let options = bench::Options {
+                sizes,
+                seconds: a.seconds,
+                paper: !a.no_paper,
+                rounds: a.rounds as usize,
+                against_one_thread: a.against_one_thread,
+            };
+            let result = bench::run(&options).map_err(|e| Error::Simulation { case: "bench".into(), source: e })?;
             if a.json {
                 println!("{}", serde_json::to_string_pretty(&result).expect("the result serialises"));
             } else if !quiet {
