@@ -252,6 +252,11 @@ pub struct LinkSchedule {
 }
 
 impl LinkSchedule {
+    /// Whether the model has several node blocks, whose passes run in parallel.
+    pub fn is_parallel(&self) -> bool {
+        self.node_ranges.len() > 1
+    }
+
     /// Orders `links` into blocks of the `node_count` nodes and returns the schedule
     /// and, for each old link index, its new index.
     fn arrange(node_count: usize, links: &mut LinkSet) -> (LinkSchedule, Vec<u32>) {

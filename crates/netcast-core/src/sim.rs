@@ -462,6 +462,13 @@ impl Simulation {
         d.belt_work += belt_work;
         d.brake += brake;
         d.environment_work += environment;
+        // The rest is serial: keep an idle worker awake for the next step's block pass.
+        crate::parallel::keep_awake(self.model.schedule.is_parallel(), || self.commit_step(net_mass, moment))
+    }
+
+    /// The serial end of a step: the belts' history, the payout, the pilots' firing
+    /// and the metrics feed.
+    fn commit_step(&mut self, net_mass: f64, moment: DVec3) -> Result<(), SimError> {
         // Commit the belts' history.
         for (m, &e) in self.state.belt_max_elongation.iter_mut().zip(&self.current.belt_elongation) {
             *m = m.max(e);

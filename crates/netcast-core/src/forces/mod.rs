@@ -25,9 +25,9 @@ use thread::segment_tension;
 
 /// Link count from which a model's force pass is split into blocks that run in
 /// parallel. Measured crossover (docs/performance.md): on two threads a step of the
-/// 100 x 100 net (20,124 links) ran at 0.63 times its one-thread speed, the
-/// 200 x 200 net (80,124 links) at 1.16 times.
-pub const PARALLEL_MIN: usize = 32768;
+/// 100 x 100 net (20,124 links) in 16 blocks ran 1.2 to 1.4 times as fast as its
+/// serial step (paired medians), and 5 to 10 % slower than it on one thread.
+pub const PARALLEL_MIN: usize = 16384;
 
 /// Everything one force evaluation produces; reused from step to step.
 #[derive(Clone, Debug, Default)]
@@ -196,7 +196,7 @@ impl ForceModel<'_> {
     /// the environment. `block_max` is the largest tension per class over the blocks.
     /// It runs on this thread; for a model of several blocks an idle worker is kept
     /// awake meanwhile for the parallel pass that follows
-    /// ([`crate::parallel::serial_between_passes`]).
+    /// ([`crate::parallel::keep_awake`]).
     pub fn finish(
         &self,
         state: &State,
@@ -206,7 +206,7 @@ impl ForceModel<'_> {
         out: &mut Evaluation,
         block_max: [f64; 5],
     ) {
-        crate::parallel::serial_between_passes(self.model, || {
+        crate::parallel::keep_awake(self.model.schedule.is_parallel(), || {
             self.finish_here(state, time, position, velocity, out, block_max)
         })
     }
