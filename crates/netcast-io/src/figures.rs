@@ -10,6 +10,7 @@ use crate::error::{Error, Result};
 use crate::record::{Snapshot, Topology};
 use glam::DVec3;
 use netcast_core::ThreadClass;
+use plotters::coord::types::RangedCoordf64;
 use plotters::coord::Shift;
 use plotters::prelude::*;
 use plotters::style::{register_font, FontStyle};
@@ -42,6 +43,29 @@ pub fn register_fonts() {
 
 type DrawResult = std::result::Result<(), Box<dyn std::error::Error>>;
 
+/// Draws a chart's axes in the house style: tick labels and axis titles of
+/// `sizes` = (label, title) points, and a light grey grid of level `grey`.
+fn axes<DB: DrawingBackend>(
+    chart: &mut ChartContext<'_, DB, Cartesian2d<RangedCoordf64, RangedCoordf64>>,
+    x_desc: &str,
+    y_desc: &str,
+    sizes: (u32, u32),
+    grey: u8,
+) -> DrawResult
+where
+    DB::ErrorType: 'static,
+{
+    chart
+        .configure_mesh()
+        .x_desc(x_desc)
+        .y_desc(y_desc)
+        .label_style((FONT, sizes.0))
+        .axis_desc_style((FONT, sizes.1))
+        .light_line_style(RGBColor(grey, grey, grey))
+        .draw()?;
+    Ok(())
+}
+
 /// Line colours of the cases (Tableau 10).
 const PALETTE: [RGBColor; 8] = [
     RGBColor(31, 119, 180),
@@ -69,9 +93,16 @@ fn class_colour(c: ThreadClass) -> RGBColor {
     }
 }
 
-/// Draws one figure twice, as `stem.png` and `stem.svg` in `dir`.
+/// Draws one figure twice, as `stem.png` and `stem.svg` in `dir` (created if it is
+/// missing), with the embedded fonts registered: `$draw(&root, $args...)` draws on
+/// either backend. For the figures of this crate and of the design studies; the
+/// caller has `plotters::prelude::*` in scope and an `Error::write(path, cause)`,
+/// into which a failure turns, naming the file.
+#[macro_export]
 macro_rules! png_and_svg {
     ($dir:expr, $stem:expr, $size:expr, $draw:ident, $($arg:expr),*) => {{
+        $crate::figures::register_fonts();
+        std::fs::create_dir_all($dir).map_err(|e| Error::write($dir, e))?;
         let png = $dir.join(format!("{}.png", $stem));
         {
             let root = BitMapBackend::new(&png, $size).into_drawing_area();
@@ -150,14 +181,7 @@ where
         .x_label_area_size(60)
         .y_label_area_size(80)
         .build_cartesian_2d(x0..x1, 0.0..y1)?;
-    chart
-        .configure_mesh()
-        .x_desc(xdesc)
-        .y_desc("spread area (m²)")
-        .label_style((FONT, 18))
-        .axis_desc_style((FONT, 22))
-        .light_line_style(RGBColor(235, 235, 235))
-        .draw()?;
+    axes(&mut chart, xdesc, "spread area (m²)", (18, 22), 235)?;
     for (k, c) in cases.iter().enumerate() {
         let col = colour(k);
         chart
@@ -215,14 +239,7 @@ where
             .x_label_area_size(50)
             .y_label_area_size(75)
             .build_cartesian_2d(0.0..t1, 0.0..top * 1.12)?;
-        chart
-            .configure_mesh()
-            .x_desc("time t (s)")
-            .y_desc("energy (J)")
-            .label_style((FONT, 16))
-            .axis_desc_style((FONT, 18))
-            .light_line_style(RGBColor(235, 235, 235))
-            .draw()?;
+        axes(&mut chart, "time t (s)", "energy (J)", (16, 18), 235)?;
         // Draw the cumulative sums from the top layer down, each filled to zero.
         for n in (1..=layers.len()).rev() {
             let (name, col, _) = layers[n - 1];
@@ -267,14 +284,7 @@ where
             .x_label_area_size(50)
             .y_label_area_size(75)
             .build_cartesian_2d(0.0..t1, 0.0..hi)?;
-        chart
-            .configure_mesh()
-            .x_desc("time t (s)")
-            .y_desc("largest tension (N)")
-            .label_style((FONT, 16))
-            .axis_desc_style((FONT, 18))
-            .light_line_style(RGBColor(235, 235, 235))
-            .draw()?;
+        axes(&mut chart, "time t (s)", "largest tension (N)", (16, 18), 235)?;
         for class in ThreadClass::ALL {
             if rows.iter().all(|r| r.max_tension.get(class) <= 0.0) {
                 continue;
@@ -337,14 +347,7 @@ where
             .x_label_area_size(50)
             .y_label_area_size(65)
             .build_cartesian_2d((z0 - 1.0)..(z1 + 1.0), -r..r)?;
-        chart
-            .configure_mesh()
-            .x_desc("axial position z (m)")
-            .y_desc("x (m)")
-            .label_style((FONT, 16))
-            .axis_desc_style((FONT, 18))
-            .light_line_style(RGBColor(240, 240, 240))
-            .draw()?;
+        axes(&mut chart, "axial position z (m)", "x (m)", (16, 18), 240)?;
         for (k, s) in case.snapshots.iter().enumerate() {
             let col = time_colour(k, n);
             let segs = segments(&case.topology, s);
@@ -363,14 +366,7 @@ where
             .x_label_area_size(50)
             .y_label_area_size(60)
             .build_cartesian_2d(-r..r, -r..r)?;
-        chart
-            .configure_mesh()
-            .x_desc("x (m)")
-            .y_desc("y (m)")
-            .label_style((FONT, 16))
-            .axis_desc_style((FONT, 18))
-            .light_line_style(RGBColor(240, 240, 240))
-            .draw()?;
+        axes(&mut chart, "x (m)", "y (m)", (16, 18), 240)?;
         for (k, s) in case.snapshots.iter().enumerate() {
             let col = time_colour(k, n);
             let segs = segments(&case.topology, s);

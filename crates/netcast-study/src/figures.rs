@@ -6,7 +6,8 @@ use plotters::coord::Shift;
 use plotters::prelude::*;
 use std::path::Path;
 
-use netcast_io::figures::{register_fonts, FONT};
+use netcast_io::figures::FONT;
+use netcast_io::png_and_svg;
 
 type DrawResult = std::result::Result<(), Box<dyn std::error::Error>>;
 
@@ -29,27 +30,6 @@ const PALETTE: [RGBColor; 8] = [
 /// A file-name-safe form of a key or metric name.
 pub fn stem(name: &str) -> String {
     name.chars().map(|c| if c.is_ascii_alphanumeric() || c == '_' || c == '-' { c } else { '_' }).collect()
-}
-
-/// Draws one figure twice, as `stem.png` and `stem.svg` in `dir`.
-macro_rules! png_and_svg {
-    ($dir:expr, $stem:expr, $size:expr, $draw:ident, $($arg:expr),*) => {{
-        register_fonts();
-        std::fs::create_dir_all($dir).map_err(|e| Error::write($dir, e))?;
-        let png = $dir.join(format!("{}.png", $stem));
-        {
-            let root = BitMapBackend::new(&png, $size).into_drawing_area();
-            $draw(&root, $($arg),*).map_err(|e| Error::write(&png, e))?;
-            root.present().map_err(|e| Error::write(&png, e))?;
-        }
-        let svg = $dir.join(format!("{}.svg", $stem));
-        {
-            let root = SVGBackend::new(&svg, $size).into_drawing_area();
-            $draw(&root, $($arg),*).map_err(|e| Error::write(&svg, e))?;
-            root.present().map_err(|e| Error::write(&svg, e))?;
-        }
-        Ok(())
-    }};
 }
 
 /// A padded span of values (never empty).
@@ -75,7 +55,8 @@ pub fn scatter(
     y: &str,
     groups: &[(String, Vec<(f64, f64)>)],
 ) -> Result<()> {
-    png_and_svg!(dir, stem, (900, 620), draw_scatter, title, x, y, groups)
+    png_and_svg!(dir, stem, (900, 620), draw_scatter, title, x, y, groups);
+    Ok(())
 }
 
 fn draw_scatter<DB: DrawingBackend>(
@@ -140,7 +121,8 @@ pub fn heatmap(
     (yk, ys): (&str, &[f64]),
     values: &[Vec<Option<f64>>],
 ) -> Result<()> {
-    png_and_svg!(dir, stem, (900, 720), draw_heatmap, title, (xk, xs), (yk, ys), values)
+    png_and_svg!(dir, stem, (900, 720), draw_heatmap, title, (xk, xs), (yk, ys), values);
+    Ok(())
 }
 
 fn draw_heatmap<DB: DrawingBackend>(
@@ -218,7 +200,8 @@ where
 
 /// A histogram of values with `bins` bins, with the quantiles marked.
 pub fn histogram(dir: &Path, stem: &str, title: &str, x: &str, values: &[f64], marks: &[(String, f64)]) -> Result<()> {
-    png_and_svg!(dir, stem, (900, 620), draw_histogram, title, x, values, marks)
+    png_and_svg!(dir, stem, (900, 620), draw_histogram, title, x, values, marks);
+    Ok(())
 }
 
 fn draw_histogram<DB: DrawingBackend>(
@@ -278,7 +261,8 @@ pub fn pareto(
     front: &[(f64, f64)],
     connect: bool,
 ) -> Result<()> {
-    png_and_svg!(dir, stem, (900, 620), draw_pareto, title, x, y, all, front, connect)
+    png_and_svg!(dir, stem, (900, 620), draw_pareto, title, x, y, all, front, connect);
+    Ok(())
 }
 
 fn draw_pareto<DB: DrawingBackend>(
