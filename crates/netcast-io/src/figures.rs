@@ -41,7 +41,28 @@ pub fn register_fonts() {
     });
 }
 
-type DrawResult = std::result::Result<(), Box<dyn std::error::Error>>;
+/// What drawing a figure returns.
+pub type DrawResult = std::result::Result<(), Box<dyn std::error::Error>>;
+
+/// Draws a chart's legend in the house style: at `position`, labels of `size`
+/// points on a white, black-bordered box.
+pub fn legend<'a, DB: DrawingBackend + 'a, CT: CoordTranslate>(
+    chart: &mut ChartContext<'a, DB, CT>,
+    position: SeriesLabelPosition,
+    size: u32,
+) -> DrawResult
+where
+    DB::ErrorType: 'static,
+{
+    chart
+        .configure_series_labels()
+        .position(position)
+        .background_style(WHITE.mix(0.85))
+        .border_style(BLACK)
+        .label_font((FONT, size))
+        .draw()?;
+    Ok(())
+}
 
 /// Draws a chart's axes in the house style: tick labels and axis titles of
 /// `sizes` = (label, title) points, and a light grey grid of level `grey`.
@@ -66,8 +87,8 @@ where
     Ok(())
 }
 
-/// Line colours of the cases (Tableau 10).
-const PALETTE: [RGBColor; 8] = [
+/// Line colours of the cases and of a study's series (Tableau 10).
+pub const PALETTE: [RGBColor; 8] = [
     RGBColor(31, 119, 180),
     RGBColor(214, 39, 40),
     RGBColor(44, 160, 44),
@@ -199,13 +220,7 @@ where
             .label(format!("effective working: {:.0}% of design area ({t:.0} m²)", frac * 100.0))
             .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 24, y)], BLACK.stroke_width(2)));
     }
-    chart
-        .configure_series_labels()
-        .position(SeriesLabelPosition::UpperRight)
-        .background_style(WHITE.mix(0.85))
-        .border_style(BLACK)
-        .label_font((FONT, 18))
-        .draw()?;
+    legend(&mut chart, SeriesLabelPosition::UpperRight, 18)?;
     Ok(())
 }
 
@@ -253,13 +268,7 @@ where
             .draw_series(DashedLineSeries::new(vec![(0.0, e0), (t1, e0)], 10, 6, BLACK.stroke_width(2)))?
             .label("initial energy E0")
             .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 18, y)], BLACK.stroke_width(2)));
-        chart
-            .configure_series_labels()
-            .position(SeriesLabelPosition::LowerRight)
-            .background_style(WHITE.mix(0.85))
-            .border_style(BLACK)
-            .label_font((FONT, 14))
-            .draw()?;
+        legend(&mut chart, SeriesLabelPosition::LowerRight, 14)?;
     }
     Ok(())
 }
@@ -296,13 +305,7 @@ where
                 .label(class.name())
                 .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], col.stroke_width(3)));
         }
-        chart
-            .configure_series_labels()
-            .position(SeriesLabelPosition::UpperRight)
-            .background_style(WHITE.mix(0.85))
-            .border_style(BLACK)
-            .label_font((FONT, 14))
-            .draw()?;
+        legend(&mut chart, SeriesLabelPosition::UpperRight, 14)?;
     }
     Ok(())
 }

@@ -6,26 +6,12 @@ use plotters::coord::Shift;
 use plotters::prelude::*;
 use std::path::Path;
 
-use netcast_io::figures::FONT;
+use netcast_io::figures::{legend, DrawResult, FONT, PALETTE};
 use netcast_io::png_and_svg;
-
-type DrawResult = std::result::Result<(), Box<dyn std::error::Error>>;
 
 const BLUE_: RGBColor = RGBColor(31, 119, 180);
 const RED_: RGBColor = RGBColor(214, 39, 40);
 const GREY_: RGBColor = RGBColor(170, 170, 170);
-
-/// Palette of series (Tableau 10).
-const PALETTE: [RGBColor; 8] = [
-    RGBColor(31, 119, 180),
-    RGBColor(214, 39, 40),
-    RGBColor(44, 160, 44),
-    RGBColor(148, 103, 189),
-    RGBColor(255, 127, 14),
-    RGBColor(140, 86, 75),
-    RGBColor(227, 119, 194),
-    RGBColor(23, 190, 207),
-];
 
 /// A file-name-safe form of a key or metric name.
 pub fn stem(name: &str) -> String {
@@ -88,12 +74,8 @@ where
             }
         }
         if groups.len() > 1 {
-            chart
-                .configure_series_labels()
-                .background_style(WHITE.mix(0.85))
-                .border_style(BLACK)
-                .label_font((FONT, 14))
-                .draw()?;
+            // plotters' default place for a legend
+            legend(&mut chart, SeriesLabelPosition::MiddleRight, 14)?;
         }
         Ok(())
     }
@@ -301,12 +283,8 @@ where
             .draw_series(f.iter().map(|&p| Circle::new(p, 5, RED_.filled())))?
             .label("Pareto set")
             .legend(|(a, b)| Circle::new((a + 8, b), 5, RED_.filled()));
-        chart
-            .configure_series_labels()
-            .background_style(WHITE.mix(0.85))
-            .border_style(BLACK)
-            .label_font((FONT, 14))
-            .draw()?;
+        // plotters' default place for a legend
+        legend(&mut chart, SeriesLabelPosition::MiddleRight, 14)?;
         Ok(())
     }
 }
