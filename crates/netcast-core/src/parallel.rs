@@ -17,7 +17,7 @@ pub fn reduce_node_blocks<T: Send>(
     join: impl Fn(T, T) -> T,
 ) -> T {
     let ranges = &model.schedule.node_ranges;
-    if ranges.len() <= 1 {
+    if !model.schedule.is_parallel() {
         return f(0..model.node_count);
     }
     let parts: Vec<T> = ranges.par_iter().map(|&(a, b)| f(a as usize..b as usize)).collect();
@@ -33,7 +33,7 @@ pub fn reduce_node_blocks_mut<T: Send, X: Send>(
     join: impl Fn(T, T) -> T,
 ) -> T {
     let ranges = &model.schedule.node_ranges;
-    if ranges.len() <= 1 {
+    if !model.schedule.is_parallel() {
         return f(0..model.node_count, data);
     }
     let mut parts = Vec::with_capacity(ranges.len());

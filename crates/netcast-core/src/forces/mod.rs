@@ -115,8 +115,20 @@ fn add_links(
     max
 }
 
+/// Runs `block` on each block's task (the blocks in parallel when there are
+/// several) and returns the largest tension per class over them: the first half of
+/// the force pass, for [`ForceModel::evaluate`] and the steppers that fuse their
+/// node updates into it.
+pub(crate) fn links_of_blocks<T: Send>(tasks: Vec<T>, block: impl Fn(T) -> [f64; 5] + Sync + Send) -> [f64; 5] {
+    if tasks.len() > 1 {
+        tasks.into_par_iter().map(block).reduce(|| [0.0; 5], max_tensions)
+    } else {
+        tasks.into_iter().map(block).fold([0.0; 5], max_tensions)
+    }
+}
+
 /// The larger of two per-class tension maxima, class by class.
-pub(crate) fn max_tensions(a: [f64; 5], b: [f64; 5]) -> [f64; 5] {
+fn max_tensions(a: [f64; 5], b: [f64; 5]) -> [f64; 5] {
     std::array::from_fn(|c| a[c].max(b[c]))
 }
 
@@ -162,11 +174,7 @@ impl ForceModel<'_> {
             let r = n0 as usize..n1 as usize;
             self.block_links(k, &position[r.clone()], &velocity[r], f, d, t)
         };
-        let max = if tasks.len() > 1 {
-            tasks.into_par_iter().map(block).reduce(|| [0.0; 5], max_tensions)
-        } else {
-            tasks.into_iter().map(block).fold([0.0; 5], max_tensions)
-        };
+        let max = links_of_blocks(tasks, block);
         self.finish(state, time, position, velocity, out, max);
     }
 

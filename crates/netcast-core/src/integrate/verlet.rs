@@ -24,7 +24,6 @@ use crate::forces::Evaluation;
 use crate::forces::ForceModel;
 use crate::state::State;
 use glam::DVec3;
-use rayon::prelude::*;
 
 /// Velocity Verlet with predicted velocities for the damping forces.
 #[derive(Clone, Debug, Default)]
@@ -88,12 +87,7 @@ impl TimeStepper for VelocityVerlet {
             first(x, v, p, f, im);
             forces.block_links(k, x, p, f, d, t)
         };
-        let join = crate::forces::max_tensions;
-        let max = if tasks.len() > 1 {
-            tasks.into_par_iter().map(block).reduce(|| [0.0; 5], join)
-        } else {
-            tasks.into_iter().map(block).fold([0.0; 5], join)
-        };
+        let max = crate::forces::links_of_blocks(tasks, block);
         let t = state.time + dt;
         forces.finish(state, t, &state.position, &self.predicted, evaluation, max);
         // The last kick over the same node blocks, so that each thread finds its
