@@ -24,6 +24,7 @@
 //! ```
 #![warn(missing_docs)]
 
+pub mod batch;
 pub mod forces;
 pub mod integrate;
 pub mod metrics;
