@@ -3,7 +3,6 @@
 //! flight. `cargo bench -p netcast-core`.
 
 use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion, Throughput};
-use netcast_core::forces::brake::BrakeLaw;
 use netcast_core::forces::environment::Vacuum;
 use netcast_core::forces::{Evaluation, ForceModel};
 use netcast_core::{Scenario, Simulation};
@@ -31,11 +30,11 @@ fn force_and_step(c: &mut Criterion) {
         }
         let model = sim.model().clone();
         let state = sim.state().clone();
-        let brake = BrakeLaw { force: 2.0, area_min: 0.2, area_max: 0.6 };
+        let lanes = sim.lanes().clone();
         let mut out = Evaluation::new(&model);
         group.throughput(Throughput::Elements(model.links.len() as u64));
         group.bench_with_input(BenchmarkId::from_parameter(n), &n, |b, _| {
-            let forces = ForceModel { model: &model, brake: &brake, environment: &Vacuum };
+            let forces = ForceModel { model: &model, lanes: &lanes, environment: &Vacuum };
             b.iter(|| forces.evaluate(&state, 0.0, &state.position, &state.velocity, &mut out))
         });
     }

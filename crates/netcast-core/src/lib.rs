@@ -27,6 +27,7 @@
 pub mod batch;
 pub mod forces;
 pub mod integrate;
+pub mod lane;
 pub mod metrics;
 pub mod model;
 pub mod parallel;

@@ -19,6 +19,9 @@
 //! # Belts
 //! One tear belt in parallel with every diagonal segment (C included), massless.
 
+use crate::forces::brake::BrakeLaw;
+use crate::forces::tear_belt::BeltLengths;
+use crate::lane::{v3_from_lanes, Real};
 use crate::scenario::{BeltLaw, Material, Scenario, PILOT_COUNT};
 use glam::DVec3;
 
@@ -208,6 +211,8 @@ pub struct Model {
     pub belts: BeltSet,
     /// Shared belt constants.
     pub belt_params: BeltParams,
+    /// The tether brake's law.
+    pub brake: BrakeLaw,
     /// The tether chain (None when disabled).
     pub tether: Option<TetherChain>,
     /// Index of the centre node C.
@@ -490,6 +495,7 @@ impl Model {
             links,
             belts,
             belt_params: BeltParams { law: s.belts.law, force: s.belts.force },
+            brake: BrakeLaw { force: s.brake.force, area_min: s.brake.area_min, area_max: s.brake.area_max },
             tether,
             centre,
             pilots,
@@ -526,6 +532,7 @@ impl Model {
             links,
             belts: BeltSet::default(),
             belt_params: BeltParams { law: BeltLaw::ElasticPlastic, force: 0.0 },
+            brake: BrakeLaw { force: 0.0, area_min: 0.0, area_max: 0.0 },
             tether: None,
             centre: 0,
             pilots: [0; PILOT_COUNT],
@@ -627,5 +634,67 @@ impl Model {
     /// Total mass of all nodes, kg.
     pub fn total_mass(&self) -> f64 {
         self.mass.iter().sum()
+    }
+}
+
+/// What may differ between the flights of a batch, one value per lane: the node
+/// masses (the pilot masses), the launch (velocities and firing delays), the belts'
+/// force and lengths, and the brake. Everything else, the topology, the threads and
+/// the step, is the [`Model`]'s and shared. A flight alone has one lane.
+#[derive(Clone, Debug)]
+pub struct LaneParams<R: Real = f64> {
+    /// Lumped mass of each node, kg.
+    pub mass: Vec<R>,
+    /// The launched nodes with their launch velocity, m/s (as [`Model::launch_velocity`]).
+    pub launch_velocity: Vec<(u32, R::V3)>,
+    /// Firing delay of each pilot mass in each lane, s.
+    pub pilot_delay: Vec<[f64; PILOT_COUNT]>,
+    /// Tearing force f of the belts, N.
+    pub belt_force: R,
+    /// Each belt's l1, m.
+    pub belt_l1: Vec<R>,
+    /// Each belt's l2, m.
+    pub belt_l2: Vec<R>,
+    /// Each belt's l3, m.
+    pub belt_l3: Vec<R>,
+    /// The brake law of each lane.
+    pub brake: Vec<BrakeLaw>,
+}
+
+impl<R: Real> LaneParams<R> {
+    /// The lanes of `models`, one model per lane (`R::LANES` of them), which share
+    /// a topology: the same nodes, launched nodes and belts.
+    pub fn gather(models: &[&Model]) -> LaneParams<R> {
+        assert_eq!(models.len(), R::LANES, "one model per lane");
+        let m0 = models[0];
+        let per_node = |f: &dyn Fn(&Model, usize) -> f64, n: usize| -> Vec<R> {
+            (0..n).map(|i| R::from_fn(|k| f(models[k], i))).collect()
+        };
+        LaneParams {
+            mass: per_node(&|m, i| m.mass[i], m0.node_count),
+            launch_velocity: m0
+                .launch_velocity
+                .iter()
+                .enumerate()
+                .map(|(j, &(i, _))| (i, v3_from_lanes::<R>(|k| models[k].launch_velocity[j].1)))
+                .collect(),
+            pilot_delay: models.iter().map(|m| m.pilot_delay).collect(),
+            belt_force: R::from_fn(|k| models[k].belt_params.force),
+            belt_l1: per_node(&|m, b| m.belts.l1[b], m0.belts.len()),
+            belt_l2: per_node(&|m, b| m.belts.l2[b], m0.belts.len()),
+            belt_l3: per_node(&|m, b| m.belts.l3[b], m0.belts.len()),
+            brake: models.iter().map(|m| m.brake).collect(),
+        }
+    }
+
+    /// The one lane of a flight alone.
+    pub fn of(model: &Model) -> LaneParams<R> {
+        LaneParams::gather(&[model])
+    }
+
+    /// Belt `b`'s force and lengths.
+    #[inline]
+    pub fn belt(&self, b: usize) -> BeltLengths<R> {
+        BeltLengths { force: self.belt_force, l1: self.belt_l1[b], l2: self.belt_l2[b], l3: self.belt_l3[b] }
     }
 }

@@ -10,19 +10,19 @@
 //! assert!(out.summary.energy.closure_rel.abs() < 1e-3);
 //! ```
 
-use crate::forces::brake::BrakeLaw;
 use crate::forces::environment::{Environment, Vacuum};
 use crate::forces::tear_belt::{belt_elastic_energy, belt_status, BeltStatus};
 use crate::forces::thread::elastic_energy;
-use crate::forces::{belt_lengths, Evaluation, ForceModel};
+use crate::forces::{Evaluation, ForceModel};
 use crate::integrate::rk4::RungeKutta4;
 use crate::integrate::verlet::VelocityVerlet;
 use crate::integrate::TimeStepper;
+use crate::lane::{Mask, Real, Vec3};
 use crate::metrics::area::hull_area;
 use crate::metrics::energy::EnergyBudget;
 use crate::metrics::working::{Spell, WorkingTracker};
 use crate::metrics::{centre_of_mass, CentreOfMass};
-use crate::model::{Model, ThreadClass};
+use crate::model::{LaneParams, Model, ThreadClass};
 use crate::scenario::{EnvironmentKind, IntegratorKind, Scenario, ScenarioError};
 use crate::state::State;
 use glam::DVec3;
@@ -223,84 +223,88 @@ impl Observer for () {
     fn frame(&mut self, _: &Frame<'_>) {}
 }
 
-/// Running energy integrals (J).
-#[derive(Clone, Debug, Default)]
-struct Dissipation {
-    damping: f64,
-    belt_work: f64,
-    brake: f64,
-    environment_work: f64,
+/// Running energy integrals (J), per lane.
+#[derive(Clone, Copy, Debug)]
+struct Dissipation<R> {
+    damping: R,
+    belt_work: R,
+    brake: R,
+    environment_work: R,
 }
 
 /// The parts of the force at the start of a step that the energy budget needs.
-#[derive(Clone, Debug, Default)]
-struct PreviousForces {
-    damping_force: Vec<DVec3>,
-    belt_vector: Vec<DVec3>,
-    brake: Option<(usize, DVec3)>,
-    environment_force: Vec<DVec3>,
+#[derive(Clone, Debug)]
+struct PreviousForces<R: Real> {
+    damping_force: Vec<R::V3>,
+    belt_vector: Vec<R::V3>,
+    brake: Vec<Option<(usize, DVec3)>>,
+    environment_force: Vec<R::V3>,
 }
 
-impl PreviousForces {
+impl<R: Real> PreviousForces<R> {
     /// Buffers sized for a model.
-    fn new(model: &Model) -> PreviousForces {
-        PreviousForces { damping_force: vec![DVec3::ZERO; model.node_count], ..PreviousForces::default() }
+    fn new(model: &Model) -> PreviousForces<R> {
+        PreviousForces {
+            damping_force: vec![R::V3::ZERO; model.node_count],
+            belt_vector: Vec::new(),
+            brake: vec![None; R::LANES],
+            environment_force: Vec::new(),
+        }
     }
     /// Keeps the forces of `e`, the evaluation at the start of a step. The per-node
     /// arrays are swapped, not copied: every evaluation overwrites them whole.
-    fn save(&mut self, e: &mut Evaluation) {
+    fn save(&mut self, e: &mut Evaluation<R>) {
         std::mem::swap(&mut self.damping_force, &mut e.damping_force);
         std::mem::swap(&mut self.environment_force, &mut e.environment_force);
         self.belt_vector.clone_from(&e.belt_vector);
-        self.brake = e.brake;
+        self.brake.clone_from(&e.brake);
     }
 }
 
-/// A simulation in progress.
-pub struct Simulation {
-    scenario: Scenario,
+/// A simulation in progress: one flight (`R = f64`), or a batch of flights that
+/// share a topology, one per lane of `R` ([`crate::lane::F64x`]). Both run this
+/// same code; a lane gives the same bits as its flight alone.
+pub struct Simulation<R: Real = f64> {
+    scenarios: Vec<Scenario>,
     model: Model,
-    brake: BrakeLaw,
-    environment: Box<dyn Environment>,
-    state: State,
-    current: Evaluation,
-    previous: PreviousForces,
-    stepper: Box<dyn TimeStepper>,
+    lanes: LaneParams<R>,
+    environment: Box<dyn Environment<R>>,
+    state: State<R>,
+    current: Evaluation<R>,
+    previous: PreviousForces<R>,
+    stepper: Box<dyn TimeStepper<R>>,
     dt: f64,
     total_steps: u64,
     steps_per_row: u64,
     snapshot_steps: Vec<u64>,
     step: u64,
-    initial_energy: f64,
-    launched_energy: f64,
-    dissipation: Dissipation,
-    tracker: WorkingTracker,
-    row_tension: ClassTensions,
-    flight_tension: ClassTensions,
-    series: TimeSeries,
-    max_closure: f64,
-    force_evaluations: u64,
-    previous_velocity: Vec<DVec3>,
+    initial_energy: R,
+    launched_energy: R,
+    dissipation: Dissipation<R>,
+    trackers: Vec<WorkingTracker>,
+    row_tension: Vec<ClassTensions>,
+    flight_tension: Vec<ClassTensions>,
+    series: Vec<TimeSeries>,
+    max_closure: Vec<f64>,
+    force_evaluations: Vec<u64>,
+    previous_velocity: Vec<R::V3>,
+    failed: Vec<Option<SimError>>,
 }
 
-impl Simulation {
-    /// Builds the model, the initial state and the stepper of a scenario.
-    pub fn new(scenario: &Scenario) -> Result<Simulation, SimError> {
-        let model = Model::build(scenario)?;
-        let brake = BrakeLaw {
-            force: scenario.brake.force,
-            area_min: scenario.brake.area_min,
-            area_max: scenario.brake.area_max,
-        };
-        let environment: Box<dyn Environment> = match scenario.environment.kind {
-            EnvironmentKind::Vacuum => Box::new(Vacuum),
-            EnvironmentKind::Ground => Box::new(crate::forces::environment::Ground::from_scenario(scenario, &model)),
-            EnvironmentKind::Orbit => Box::new(crate::forces::environment::Orbit::from_config(&scenario.environment)),
-        };
-        let stepper: Box<dyn TimeStepper> = match scenario.integrator.kind {
-            IntegratorKind::Verlet => Box::new(VelocityVerlet::default()),
-            IntegratorKind::Rk4 => Box::new(RungeKutta4::default()),
-        };
+/// The step and output cadence of a scenario, from its model.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Cadence {
+    /// Time step, s.
+    pub dt: f64,
+    /// Steps between output rows.
+    pub steps_per_row: u64,
+    /// Steps of the whole run.
+    pub total_steps: u64,
+}
+
+impl Cadence {
+    /// The cadence of `scenario` flown on `model` (its own).
+    pub fn of(scenario: &Scenario, model: &Model) -> Cadence {
         let interval = scenario.output.interval;
         let (dt, steps_per_row) = if scenario.integrator.dt > 0.0 {
             let dt = scenario.integrator.dt;
@@ -312,26 +316,105 @@ impl Simulation {
             (interval / m, m as u64)
         };
         let total_steps = (scenario.duration / dt - 1e-9).ceil().max(1.0) as u64;
+        Cadence { dt, steps_per_row, total_steps }
+    }
+}
+
+impl Simulation<f64> {
+    /// Builds the model, the initial state and the stepper of a scenario.
+    pub fn new(scenario: &Scenario) -> Result<Simulation, SimError> {
+        Simulation::batch(std::slice::from_ref(scenario))
+    }
+
+    /// The committed state.
+    pub fn state(&self) -> &State {
+        &self.state
+    }
+    /// The evaluation at the committed state.
+    pub fn evaluation(&self) -> &Evaluation {
+        &self.current
+    }
+    /// The energy budget at the committed state.
+    pub fn energy(&self) -> EnergyBudget {
+        self.energies()[0]
+    }
+    /// The summary at the committed state.
+    pub fn summary(&self) -> Summary {
+        self.summary_of(0)
+    }
+
+    /// Runs to the end with no observer.
+    pub fn run(self) -> Result<RunOutput, SimError> {
+        self.run_with(&mut ())
+    }
+
+    /// Runs to the end, showing each output row and snapshot to `observer`.
+    pub fn run_with(mut self, observer: &mut dyn Observer) -> Result<RunOutput, SimError> {
+        self.drive(&mut |sim, is_row, snapshot| {
+            let frame = Frame {
+                model: &sim.model,
+                state: &sim.state,
+                evaluation: &sim.current,
+                row: if is_row { sim.series[0].rows.last() } else { None },
+                snapshot,
+                progress: sim.step as f64 / sim.total_steps as f64,
+            };
+            observer.frame(&frame);
+        });
+        self.run_lanes().pop().expect("one lane")
+    }
+}
+
+impl<R: Real> Simulation<R> {
+    /// Builds a batch: one flight per lane, `scenarios.len() == R::LANES`. The
+    /// flights must share a topology and a step ([`crate::batch::batch_key`]); only
+    /// what [`LaneParams`] holds may differ.
+    pub fn batch(scenarios: &[Scenario]) -> Result<Simulation<R>, SimError> {
+        assert_eq!(scenarios.len(), R::LANES, "one scenario per lane");
+        let models = scenarios.iter().map(Model::build).collect::<Result<Vec<_>, _>>()?;
+        let scenario = &scenarios[0];
+        let cadence = Cadence::of(scenario, &models[0]);
+        for (s, m) in scenarios.iter().zip(&models).skip(1) {
+            assert_eq!(Cadence::of(s, m), cadence, "the flights of a batch share a step");
+        }
+        let lanes = LaneParams::<R>::gather(&models.iter().collect::<Vec<_>>());
+        let model = models.into_iter().next().expect("one model per lane");
+        let environment: Box<dyn Environment<R>> = match scenario.environment.kind {
+            EnvironmentKind::Vacuum => Box::new(Vacuum),
+            EnvironmentKind::Ground => Box::new(crate::forces::environment::Ground::from_scenario(scenario, &model)),
+            EnvironmentKind::Orbit => Box::new(crate::forces::environment::Orbit::from_config(&scenario.environment)),
+        };
+        let stepper: Box<dyn TimeStepper<R>> = match scenario.integrator.kind {
+            IntegratorKind::Verlet => Box::new(VelocityVerlet::<R>::default()),
+            IntegratorKind::Rk4 => Box::new(RungeKutta4::<R>::default()),
+        };
+        let Cadence { dt, steps_per_row, total_steps } = cadence;
         let snaps = scenario.output.snapshots as u64;
         let snapshot_steps = (0..=snaps).map(|k| (k * total_steps + snaps / 2) / snaps).collect();
-        let state = State::initial(&model);
+        let state = State::initial(&model, &lanes);
         let mut current = Evaluation::new(&model);
         {
-            let fm = ForceModel { model: &model, brake: &brake, environment: environment.as_ref() };
+            let fm = ForceModel { model: &model, lanes: &lanes, environment: environment.as_ref() };
             fm.evaluate(&state, 0.0, &state.position, &state.velocity, &mut current);
         }
         // The launch energy of every pilot mass, whenever it fires.
-        let initial_energy: f64 =
-            model.launch_velocity.iter().map(|&(i, v)| 0.5 * model.mass[i as usize] * v.length_squared()).sum();
+        let mut initial_energy = R::splat(0.0);
+        for &(i, v) in &lanes.launch_velocity {
+            initial_energy += R::splat(0.5) * lanes.mass[i as usize] * v.length_squared();
+        }
         let launched_energy = kinetic_energy(&state);
         let ad = model.design_area;
-        let tracker =
-            WorkingTracker::new(scenario.metrics.effective_fraction * ad, scenario.metrics.opening_fraction * ad);
+        let trackers = scenarios
+            .iter()
+            .map(|s| WorkingTracker::new(s.metrics.effective_fraction * ad, s.metrics.opening_fraction * ad))
+            .collect();
         let previous = PreviousForces::new(&model);
+        let n = R::LANES;
+        let zero = R::splat(0.0);
         let mut sim = Simulation {
-            scenario: scenario.clone(),
+            scenarios: scenarios.to_vec(),
             model,
-            brake,
+            lanes,
             environment,
             state,
             current,
@@ -344,39 +427,42 @@ impl Simulation {
             step: 0,
             initial_energy,
             launched_energy,
-            dissipation: Dissipation::default(),
-            tracker,
-            row_tension: ClassTensions::default(),
-            flight_tension: ClassTensions::default(),
-            series: TimeSeries::default(),
-            max_closure: 0.0,
-            force_evaluations: 1,
+            dissipation: Dissipation { damping: zero, belt_work: zero, brake: zero, environment_work: zero },
+            trackers,
+            row_tension: vec![ClassTensions::default(); n],
+            flight_tension: vec![ClassTensions::default(); n],
+            series: vec![TimeSeries::default(); n],
+            max_closure: vec![0.0; n],
+            force_evaluations: vec![1; n],
             previous_velocity: Vec::new(),
+            failed: vec![None; n],
         };
         sim.previous_velocity = sim.state.velocity.clone();
-        let tensions = sim.class_tensions();
-        sim.row_tension = tensions;
-        sim.flight_tension = tensions;
-        let com = centre_of_mass(&sim.model, &sim.state.position, &sim.state.velocity);
-        sim.tracker.push(0.0, sim.current.spread_area, com.position.z);
+        let com = centre_of_mass::<R>(&sim.model, &sim.lanes.mass, &sim.state.position, &sim.state.velocity);
+        for k in 0..n {
+            let tensions = sim.class_tensions(k);
+            sim.row_tension[k] = tensions;
+            sim.flight_tension[k] = tensions;
+            sim.trackers[k].push(0.0, sim.current.spread_area.lane(k), com.position.z().lane(k));
+        }
         Ok(sim)
     }
 
-    /// The model.
+    /// The model (of lane 0; every lane shares its topology).
     pub fn model(&self) -> &Model {
         &self.model
     }
-    /// The committed state.
-    pub fn state(&self) -> &State {
+    /// What differs between the lanes.
+    pub fn lanes(&self) -> &LaneParams<R> {
+        &self.lanes
+    }
+    /// The committed state of every lane.
+    pub fn lane_state(&self) -> &State<R> {
         &self.state
     }
-    /// The scenario the run was built from.
+    /// The scenario the run was built from (lane 0's).
     pub fn scenario(&self) -> &Scenario {
-        &self.scenario
-    }
-    /// The evaluation at the committed state.
-    pub fn evaluation(&self) -> &Evaluation {
-        &self.current
+        &self.scenarios[0]
     }
     /// The time step, s.
     pub fn dt(&self) -> f64 {
@@ -394,46 +480,62 @@ impl Simulation {
     pub fn is_finished(&self) -> bool {
         self.step >= self.total_steps
     }
+    /// The error of each lane that has failed.
+    pub fn failures(&self) -> &[Option<SimError>] {
+        &self.failed
+    }
+    fn all_failed(&self) -> bool {
+        self.failed.iter().all(Option::is_some)
+    }
 
-    fn class_tensions(&self) -> ClassTensions {
+    fn class_tensions(&self, k: usize) -> ClassTensions {
         let m = self.current.max_tension;
-        ClassTensions { mesh: m[0], edge: m[1], diagonal: m[2], riser: m[3], tether: m[4] }
+        ClassTensions { mesh: m[0].lane(k), edge: m[1].lane(k), diagonal: m[2].lane(k), riser: m[3].lane(k), tether: m[4].lane(k) }
     }
 
     /// Advances one step: integrate, account the energy, commit the history, pay
-    /// out the tether, feed the metrics.
+    /// out the tether, feed the metrics. A lane whose state turns non-finite fails
+    /// alone; the step returns an error once every lane has failed.
     pub fn step(&mut self) -> Result<(), SimError> {
-        let fm = ForceModel { model: &self.model, brake: &self.brake, environment: self.environment.as_ref() };
+        let fm = ForceModel { model: &self.model, lanes: &self.lanes, environment: self.environment.as_ref() };
         // `previous_velocity` holds the velocities at the start of the step already:
         // the last pass of the previous step left them there.
         self.previous.save(&mut self.current);
         self.stepper.step(&fm, &mut self.state, self.dt, &mut self.current);
         self.step += 1;
-        self.force_evaluations += self.stepper.evaluations_per_step() as u64;
+        let evaluations = self.stepper.evaluations_per_step() as u64;
+        for e in &mut self.force_evaluations {
+            *e += evaluations;
+        }
         self.state.time = self.step as f64 * self.dt;
         // Energy integrals over the step: the work each force did in the scheme
         // (see metrics::energy).
         let (old, new) = (&self.previous, &self.current);
         let (v0, v1) = (&self.previous_velocity, &self.state.velocity);
         let q = 0.25 * self.dt;
+        let qr = R::splat(q);
         let belts = &self.model.belts;
-        let mut belt_work = 0.0;
+        let mut belt_work = R::splat(0.0);
         for k in 0..belts.len() {
             let (a, b) = (belts.a[k] as usize, belts.b[k] as usize);
             let f = old.belt_vector[k] + new.belt_vector[k];
-            belt_work += q * f.dot(v0[b] - v0[a] + v1[b] - v1[a]);
+            belt_work += qr * f.dot(v0[b] - v0[a] + v1[b] - v1[a]);
         }
-        let mut brake = 0.0;
-        for (m, f) in old.brake.iter().chain(new.brake.iter()) {
-            brake -= q * f.dot(v0[*m] + v1[*m]);
-        }
-        let mut environment = 0.0;
+        // The brake acts on one node of each lane: its work lane by lane.
+        let brake = R::from_fn(|k| {
+            let mut brake = 0.0;
+            for (m, f) in old.brake[k].iter().chain(new.brake[k].iter()) {
+                brake -= q * f.dot(v0[*m].lane(k) + v1[*m].lane(k));
+            }
+            brake
+        });
+        let mut environment = R::splat(0.0);
         for (i, (f0, f1)) in old.environment_force.iter().zip(&new.environment_force).enumerate() {
-            environment += q * (*f0 + *f1).dot(v0[i] + v1[i]);
+            environment += qr * (*f0 + *f1).dot(v0[i] + v1[i]);
         }
         // One pass over the nodes: the damping work, the centre of mass of the net
         // (for the effective distance), and the velocities kept for the next step.
-        let (model, position) = (&self.model, &self.state.position);
+        let (model, position, mass) = (&self.model, &self.state.position, &self.lanes.mass);
         let n_net = model.net_node_count;
         let (damping, (net_mass, moment)) = crate::parallel::reduce_node_blocks_mut(
             model,
@@ -441,12 +543,12 @@ impl Simulation {
             |r, v0| {
                 // The net's nodes first, with the centre of mass in the same loop (its
                 // sums and the damping sum run side by side), then the tether's.
-                let (mut d, mut m, mut p) = (0.0, 0.0, DVec3::ZERO);
+                let (mut d, mut m, mut p) = (R::splat(0.0), R::splat(0.0), R::V3::ZERO);
                 let split = n_net.clamp(r.start, r.end) - r.start;
                 let (d0, d1, v1) = (&old.damping_force[r.clone()], &new.damping_force[r.clone()], &v1[r.clone()]);
-                let (mass, x) = (&model.mass[r.clone()], &position[r]);
+                let (mass, x) = (&mass[r.clone()], &position[r]);
                 for (i, v0) in v0.iter_mut().enumerate() {
-                    d -= q * (d0[i] + d1[i]).dot(*v0 + v1[i]);
+                    d -= qr * (d0[i] + d1[i]).dot(*v0 + v1[i]);
                     *v0 = v1[i];
                     if i < split {
                         m += mass[i];
@@ -463,69 +565,125 @@ impl Simulation {
         d.brake += brake;
         d.environment_work += environment;
         // The rest is serial: keep an idle worker awake for the next step's block pass.
-        crate::parallel::keep_awake(self.model.schedule.is_parallel(), || self.commit_step(net_mass, moment))
+        crate::parallel::keep_awake(self.model.schedule.is_parallel(), || self.commit_step(net_mass, moment));
+        match self.failed.iter().find_map(Option::as_ref) {
+            Some(e) if self.all_failed() => Err(e.clone()),
+            _ => Ok(()),
+        }
     }
 
     /// The serial end of a step: the belts' history, the payout, the pilots' firing
-    /// and the metrics feed.
-    fn commit_step(&mut self, net_mass: f64, moment: DVec3) -> Result<(), SimError> {
+    /// and the metrics feed, lane by lane where the lanes differ.
+    fn commit_step(&mut self, net_mass: R, moment: R::V3) {
         // Commit the belts' history.
         for (m, &e) in self.state.belt_max_elongation.iter_mut().zip(&self.current.belt_elongation) {
             *m = m.max(e);
         }
-        // Pay out: release N while |r_NM| > l0.
-        let mut released = false;
-        if let Some(t) = &self.model.tether {
-            loop {
-                let r = self.state.payout.released;
-                if r + 2 >= t.nodes.len() {
-                    break; // N is the launcher end: the tether is fully out.
+        let mut released = [false; 64];
+        for (k, released) in released.iter_mut().enumerate().take(R::LANES) {
+            if self.failed[k].is_some() {
+                continue;
+            }
+            // Pay out: release N while |r_NM| > l0.
+            if let Some(t) = &self.model.tether {
+                loop {
+                    let r = self.state.payout[k].released;
+                    if r + 2 >= t.nodes.len() {
+                        break; // N is the launcher end: the tether is fully out.
+                    }
+                    let link = t.links[r] as usize;
+                    let (a, b) = (self.model.links.a[link] as usize, self.model.links.b[link] as usize);
+                    let length = (self.state.position[b].lane(k) - self.state.position[a].lane(k)).length();
+                    if length <= t.segment_length {
+                        break;
+                    }
+                    let n = t.nodes[r + 1] as usize;
+                    self.state.inverse_mass[n].set_lane(k, 1.0 / self.lanes.mass[n].lane(k));
+                    self.state.payout[k].released += 1;
+                    *released = true;
                 }
-                let link = t.links[r] as usize;
-                if self.model.link_length(link, &self.state.position) <= t.segment_length {
-                    break;
+            }
+            // Fire the pilot masses whose delay has come: from rest to their launch velocity.
+            for (p, &node) in self.model.pilots.iter().enumerate() {
+                let delay = self.lanes.pilot_delay[k][p];
+                if self.state.inverse_mass[node].lane(k) == 0.0 && delay > 0.0 && self.state.time >= delay {
+                    let v = self
+                        .lanes
+                        .launch_velocity
+                        .iter()
+                        .find(|(i, _)| *i as usize == node)
+                        .map_or(DVec3::ZERO, |(_, v)| v.lane(k));
+                    let m = self.lanes.mass[node].lane(k);
+                    self.state.velocity[node].set_lane(k, v);
+                    self.previous_velocity[node].set_lane(k, v);
+                    self.state.inverse_mass[node].set_lane(k, 1.0 / m);
+                    self.launched_energy.set_lane(k, self.launched_energy.lane(k) + 0.5 * m * v.length_squared());
+                    *released = true;
                 }
-                let n = t.nodes[r + 1] as usize;
-                self.state.inverse_mass[n] = 1.0 / self.model.mass[n];
-                self.state.payout.released += 1;
-                released = true;
             }
         }
-        // Fire the pilot masses whose delay has come: from rest to their launch velocity.
-        for (k, &p) in self.model.pilots.iter().enumerate() {
-            if self.state.inverse_mass[p] == 0.0
-                && self.model.pilot_delay[k] > 0.0
-                && self.state.time >= self.model.pilot_delay[k]
-            {
-                let v = self.model.launch_velocity_of(p);
-                self.state.velocity[p] = v;
-                self.previous_velocity[p] = v;
-                self.state.inverse_mass[p] = 1.0 / self.model.mass[p];
-                self.launched_energy += 0.5 * self.model.mass[p] * v.length_squared();
-                released = true;
-            }
-        }
-        if released {
+        let mask = lane_mask::<R>(&released);
+        if mask.any() {
             // The brake moves to the new M_N, a pilot mass moves: re-evaluate at the
-            // same positions (no work is done).
-            let fm = ForceModel { model: &self.model, brake: &self.brake, environment: self.environment.as_ref() };
-            fm.evaluate(&self.state, self.state.time, &self.state.position, &self.state.velocity, &mut self.current);
-            self.force_evaluations += 1;
+            // same positions (no work is done), in the lanes where that happened.
+            let fm = ForceModel { model: &self.model, lanes: &self.lanes, environment: self.environment.as_ref() };
+            let (state, time) = (&self.state, self.state.time);
+            if mask.all() {
+                fm.evaluate(state, time, &state.position, &state.velocity, &mut self.current);
+            } else {
+                let mut e = self.current.clone();
+                fm.evaluate(state, time, &state.position, &state.velocity, &mut e);
+                self.current.take_lanes(mask, &e);
+            }
+            for (k, &r) in released.iter().enumerate().take(R::LANES) {
+                self.force_evaluations[k] += r as u64;
+            }
         }
-        let tensions = self.class_tensions();
-        self.row_tension.raise(&tensions);
-        self.flight_tension.raise(&tensions);
         let com = moment / net_mass;
-        if !com.is_finite() {
-            return Err(self.non_finite());
+        let finite = com.is_finite();
+        for k in 0..R::LANES {
+            if self.failed[k].is_some() {
+                continue;
+            }
+            if !finite.lane(k) {
+                let e = self.non_finite(k);
+                self.fail(k, e);
+                continue;
+            }
+            let tensions = self.class_tensions(k);
+            self.row_tension[k].raise(&tensions);
+            self.flight_tension[k].raise(&tensions);
+            self.trackers[k].push(self.state.time, self.current.spread_area.lane(k), com.z().lane(k));
         }
-        self.tracker.push(self.state.time, self.current.spread_area, com.z);
-        Ok(())
     }
 
-    fn non_finite(&self) -> SimError {
+    /// Marks lane `k` failed with `error` and freezes it: folded, at rest and
+    /// fixed, with no force, so that it takes no further part and its non-finite
+    /// values cannot spread (every lane operation is lane-wise anyway).
+    fn fail(&mut self, k: usize, error: SimError) {
+        self.failed[k] = Some(error);
+        let s = &mut self.state;
+        for (i, p) in self.model.initial_position.iter().enumerate() {
+            s.position[i].set_lane(k, *p);
+            s.velocity[i].set_lane(k, DVec3::ZERO);
+            self.previous_velocity[i].set_lane(k, DVec3::ZERO);
+            s.inverse_mass[i].set_lane(k, 0.0);
+        }
+        for b in &mut s.belt_max_elongation {
+            b.set_lane(k, 0.0);
+        }
+        let e = &mut self.current;
+        for v in [&mut e.force, &mut e.damping_force, &mut e.environment_force, &mut e.belt_vector] {
+            for x in v.iter_mut() {
+                x.set_lane(k, DVec3::ZERO);
+            }
+        }
+        e.brake[k] = None;
+    }
+
+    fn non_finite(&self, k: usize) -> SimError {
         let i = (0..self.model.node_count)
-            .find(|&i| !self.state.position[i].is_finite() || !self.state.velocity[i].is_finite())
+            .find(|&i| !self.state.position[i].lane(k).is_finite() || !self.state.velocity[i].lane(k).is_finite())
             .unwrap_or(0);
         SimError::NonFinite {
             time_s: self.state.time,
@@ -535,48 +693,59 @@ impl Simulation {
         }
     }
 
-    /// The energy budget at the committed state.
-    pub fn energy(&self) -> EnergyBudget {
+    /// The energy budget of every lane at the committed state.
+    pub fn energies(&self) -> Vec<EnergyBudget> {
         let links = &self.model.links;
-        let mut u = 0.0;
+        let position = &self.state.position;
+        let mut u = R::splat(0.0);
         for l in 0..links.len() {
-            u += elastic_energy(
-                self.model.link_length(l, &self.state.position),
-                links.rest_length[l],
-                links.stiffness[l],
-            );
+            let length = (position[links.b[l] as usize] - position[links.a[l] as usize]).length();
+            u += elastic_energy(length, links.rest_length[l], links.stiffness[l]);
         }
-        let mut ub = 0.0;
+        let mut ub = R::splat(0.0);
         let law = self.model.belt_params.law;
         for k in 0..self.model.belts.len() {
             ub += belt_elastic_energy(
                 law,
-                &belt_lengths(&self.model, k),
+                &self.lanes.belt(k),
                 self.current.belt_elongation[k],
                 self.state.belt_max_elongation[k],
             );
         }
+        let kinetic = kinetic_energy(&self.state);
         let d = &self.dissipation;
-        let mut b = EnergyBudget {
-            initial_j: self.initial_energy,
-            launched_j: self.launched_energy,
-            kinetic_j: kinetic_energy(&self.state),
-            elastic_threads_j: u,
-            elastic_belts_j: ub,
-            damping_j: d.damping,
-            tearing_j: d.belt_work - ub,
-            brake_j: d.brake,
-            environment_work_j: d.environment_work,
-            closure_rel: 0.0,
-        };
-        b.closure_rel = (b.accounted_j() - self.launched_energy) / self.initial_energy;
-        b
+        (0..R::LANES)
+            .map(|k| {
+                let launched = self.launched_energy.lane(k);
+                let mut b = EnergyBudget {
+                    initial_j: self.initial_energy.lane(k),
+                    launched_j: launched,
+                    kinetic_j: kinetic.lane(k),
+                    elastic_threads_j: u.lane(k),
+                    elastic_belts_j: ub.lane(k),
+                    damping_j: d.damping.lane(k),
+                    tearing_j: d.belt_work.lane(k) - ub.lane(k),
+                    brake_j: d.brake.lane(k),
+                    environment_work_j: d.environment_work.lane(k),
+                    closure_rel: 0.0,
+                };
+                b.closure_rel = (b.accounted_j() - launched) / b.initial_j;
+                b
+            })
+            .collect()
     }
 
-    fn belt_counts(&self) -> (usize, usize) {
+    fn belt_counts(&self, lane: usize) -> (usize, usize) {
         let (mut torn, mut broken) = (0, 0);
         for k in 0..self.model.belts.len() {
-            match belt_status(&belt_lengths(&self.model, k), self.state.belt_max_elongation[k]) {
+            let b = self.lanes.belt(k);
+            let b = crate::forces::tear_belt::BeltLengths {
+                force: b.force.lane(lane),
+                l1: b.l1.lane(lane),
+                l2: b.l2.lane(lane),
+                l3: b.l3.lane(lane),
+            };
+            match belt_status(&b, self.state.belt_max_elongation[k].lane(lane)) {
                 BeltStatus::Torn => torn += 1,
                 BeltStatus::Broken => broken += 1,
                 BeltStatus::Intact => {}
@@ -585,16 +754,37 @@ impl Simulation {
         (torn, broken)
     }
 
-    /// The time-series row at the committed state; resets the per-row tension maxima.
-    fn record_row(&mut self) -> Result<Row, SimError> {
-        let energy = self.energy();
-        if !energy.kinetic_j.is_finite() {
-            return Err(self.non_finite());
+    /// Records the time-series row of every live lane at the committed state; a
+    /// lane whose budget breaks or turns non-finite fails. Resets the per-row
+    /// tension maxima.
+    fn record_rows(&mut self) {
+        let energies = self.energies();
+        let com = centre_of_mass::<R>(&self.model, &self.lanes.mass, &self.state.position, &self.state.velocity);
+        for (k, energy) in energies.into_iter().enumerate() {
+            if self.failed[k].is_some() {
+                continue;
+            }
+            match self.row(k, energy, com.lane::<R>(k)) {
+                Ok(row) => {
+                    self.series[k].rows.push(row);
+                    self.row_tension[k] = self.class_tensions(k);
+                }
+                Err(e) => self.fail(k, e),
+            }
         }
-        if energy.closure_rel.abs() > self.scenario.integrator.max_energy_error {
+    }
+
+    fn row(&mut self, k: usize, energy: EnergyBudget, com: CentreOfMass) -> Result<Row, SimError> {
+        if !energy.kinetic_j.is_finite() {
+            return Err(self.non_finite(k));
+        }
+        let bound = self.scenarios[k].integrator.max_energy_error;
+        if energy.closure_rel.abs() > bound {
             let links = &self.model.links;
+            let position = &self.state.position;
             let (worst, _) = (0..links.len()).fold((0, f64::MIN), |acc, l| {
-                let strain = self.model.link_length(l, &self.state.position) / links.rest_length[l] - 1.0;
+                let length = (position[links.b[l] as usize].lane(k) - position[links.a[l] as usize].lane(k)).length();
+                let strain = length / links.rest_length[l] - 1.0;
                 if strain > acc.1 {
                     (l, strain)
                 } else {
@@ -611,40 +801,52 @@ impl Simulation {
             return Err(SimError::EnergyBudget {
                 time_s: self.state.time,
                 closure_rel: energy.closure_rel,
-                bound: self.scenario.integrator.max_energy_error,
+                bound,
                 element,
                 suggested_dt_s: self.dt / 2.0,
             });
         }
-        self.max_closure = self.max_closure.max(energy.closure_rel.abs());
-        let com = centre_of_mass(&self.model, &self.state.position, &self.state.velocity);
-        let (belts_torn, belts_broken) = self.belt_counts();
-        let area = self.current.spread_area;
-        let net_nodes = &self.state.position[..self.model.sheet_node_count()];
-        let row = Row {
+        self.max_closure[k] = self.max_closure[k].max(energy.closure_rel.abs());
+        let (belts_torn, belts_broken) = self.belt_counts(k);
+        let area = self.current.spread_area.lane(k);
+        let net_nodes: Vec<DVec3> = self.state.position[..self.model.sheet_node_count()].iter().map(|p| p.lane(k)).collect();
+        Ok(Row {
             t_s: self.state.time,
             spread_area_m2: area,
-            hull_area_m2: hull_area(net_nodes),
+            hull_area_m2: hull_area(&net_nodes),
             area_fraction: area / self.model.design_area,
             com,
             energy,
-            released_length_m: self.state.released_length(&self.model),
-            brake_force_n: self.current.brake.map_or(0.0, |(_, f)| f.length()),
+            released_length_m: self.state.released_length(&self.model, k),
+            brake_force_n: self.current.brake[k].map_or(0.0, |(_, f)| f.length()),
             belts_torn,
             belts_broken,
-            max_tension: self.row_tension,
-        };
-        self.row_tension = self.class_tensions();
-        Ok(row)
+            max_tension: self.row_tension[k],
+        })
     }
 
-    /// Runs to the end with no observer.
-    pub fn run(self) -> Result<RunOutput, SimError> {
-        self.run_with(&mut ())
+    /// Runs every lane to the end (or to its failure) and returns each lane's
+    /// output or error, in lane order.
+    pub fn run_lanes(mut self) -> Vec<Result<RunOutput, SimError>> {
+        if !self.is_finished() && !self.all_failed() {
+            self.drive(&mut |_, _, _| ());
+        }
+        let summaries: Vec<Summary> = (0..R::LANES).map(|k| self.summary_of(k)).collect();
+        let series = std::mem::take(&mut self.series);
+        self.failed
+            .into_iter()
+            .zip(summaries.into_iter().zip(series))
+            .map(|(failed, (summary, series))| match failed {
+                Some(e) => Err(e),
+                None => Ok(RunOutput { summary, series }),
+            })
+            .collect()
     }
 
-    /// Runs to the end, showing each output row and snapshot to `observer`.
-    pub fn run_with(mut self, observer: &mut dyn Observer) -> Result<RunOutput, SimError> {
+    /// The run loop: records the rows and shows every output time to `frame`
+    /// (with whether it is a row, and the snapshot index) until the end or until
+    /// every lane has failed.
+    fn drive(&mut self, frame: &mut dyn FnMut(&Self, bool, Option<usize>)) {
         let mut next_snapshot = 0usize;
         loop {
             let is_row = self.step.is_multiple_of(self.steps_per_row) || self.is_finished();
@@ -655,53 +857,47 @@ impl Simulation {
                 None
             };
             if is_row || snapshot.is_some() {
-                let row = if is_row { Some(self.record_row()?) } else { None };
-                let frame = Frame {
-                    model: &self.model,
-                    state: &self.state,
-                    evaluation: &self.current,
-                    row: row.as_ref(),
-                    snapshot,
-                    progress: self.step as f64 / self.total_steps as f64,
-                };
-                observer.frame(&frame);
-                if let Some(r) = row {
-                    self.series.rows.push(r);
+                if is_row {
+                    self.record_rows();
+                    if self.all_failed() {
+                        return;
+                    }
                 }
+                frame(self, is_row, snapshot);
             }
-            if self.is_finished() {
-                break;
+            if self.is_finished() || self.step().is_err() {
+                return;
             }
-            self.step()?;
         }
-        Ok(RunOutput { summary: self.summary(), series: self.series })
     }
 
-    /// The summary at the committed state.
-    pub fn summary(&self) -> Summary {
-        let spells = self.tracker.all_spells();
+    /// The summary of lane `k` at the committed state.
+    pub fn summary_of(&self, k: usize) -> Summary {
+        let tracker = &self.trackers[k];
+        let spells = tracker.all_spells();
         let first = spells.first();
-        let (peak_time_s, peak_area_m2) = self.tracker.first_peak.unwrap_or((0.0, 0.0));
-        let (belts_torn, belts_broken) = self.belt_counts();
+        let (peak_time_s, peak_area_m2) = tracker.first_peak.unwrap_or((0.0, 0.0));
+        let (belts_torn, belts_broken) = self.belt_counts(k);
+        let com = centre_of_mass::<R>(&self.model, &self.lanes.mass, &self.state.position, &self.state.velocity);
         Summary {
             peak_area_m2,
             peak_time_s,
-            max_area_m2: self.tracker.max_area.1,
-            max_area_time_s: self.tracker.max_area.0,
+            max_area_m2: tracker.max_area.1,
+            max_area_time_s: tracker.max_area.0,
             effective_time_s: first.map_or(0.0, |s| s.end_s - s.start_s),
             effective_distance_m: first.map_or(0.0, |s| s.distance_m),
             effective_time_total_s: spells.iter().map(|s| s.end_s - s.start_s).sum(),
             effective_distance_total_m: spells.iter().map(|s| s.distance_m).sum(),
             spells,
-            final_com: centre_of_mass(&self.model, &self.state.position, &self.state.velocity),
-            max_tension_n: self.flight_tension,
-            energy: self.energy(),
-            max_closure_rel: self.max_closure,
+            final_com: com.lane::<R>(k),
+            max_tension_n: self.flight_tension[k],
+            energy: self.energies()[k],
+            max_closure_rel: self.max_closure[k],
             dt_s: self.dt,
             steps: self.step,
-            force_evaluations: self.force_evaluations,
+            force_evaluations: self.force_evaluations[k],
             integrator: self.stepper.name().to_string(),
-            released_length_m: self.state.released_length(&self.model),
+            released_length_m: self.state.released_length(&self.model, k),
             belts_torn,
             belts_broken,
             nodes: self.model.node_count,
@@ -710,15 +906,26 @@ impl Simulation {
     }
 }
 
-/// Kinetic energy of the free nodes, J.
-fn kinetic_energy(state: &State) -> f64 {
-    state
-        .velocity
-        .iter()
-        .zip(&state.inverse_mass)
-        .filter(|(_, &im)| im > 0.0)
-        .map(|(v, &im)| 0.5 * v.length_squared() / im)
-        .sum()
+/// The lane mask of `flags` (the first `R::LANES`).
+fn lane_mask<R: Real>(flags: &[bool]) -> R::Mask {
+    let mut m = R::Mask::splat(false);
+    // A mask is built from comparisons: lane k is set where 1 > 0.
+    let ones = R::from_fn(|k| if flags[k] { 1.0 } else { 0.0 });
+    m = m | ones.gt(R::splat(0.0));
+    m
+}
+
+/// Kinetic energy of the free nodes, J, per lane.
+fn kinetic_energy<R: Real>(state: &State<R>) -> R {
+    let zero = R::splat(0.0);
+    let mut k = zero;
+    for (v, &im) in state.velocity.iter().zip(&state.inverse_mass) {
+        let free = im.gt(zero);
+        if free.any() {
+            k += R::select(free, R::splat(0.5) * v.length_squared() / im, zero);
+        }
+    }
+    k
 }
 
 #[cfg(test)]

@@ -4,8 +4,8 @@
 //! nodes are free (payout pins the stored tether nodes), the belts' history and
 //! the payout counter. Integrators advance a state; they do not own it.
 
-use crate::model::Model;
-use glam::DVec3;
+use crate::lane::{Real, Vec3};
+use crate::model::{LaneParams, Model};
 
 /// Payout of the connecting tether.
 ///
@@ -18,63 +18,68 @@ pub struct Payout {
     pub released: usize,
 }
 
-/// Everything that changes during a run.
+/// Everything that changes during a run, per lane (one flight per lane).
 #[derive(Clone, Debug)]
-pub struct State {
-    /// Simulated time, s.
+pub struct State<R: Real = f64> {
+    /// Simulated time, s (the same for every lane).
     pub time: f64,
     /// Node positions, m.
-    pub position: Vec<DVec3>,
+    pub position: Vec<R::V3>,
     /// Node velocities, m/s.
-    pub velocity: Vec<DVec3>,
+    pub velocity: Vec<R::V3>,
     /// Inverse mass of each node, 1/kg; 0 for a node fixed at the launcher.
-    pub inverse_mass: Vec<f64>,
+    pub inverse_mass: Vec<R>,
     /// Largest elongation each belt has reached, m (its history).
-    pub belt_max_elongation: Vec<f64>,
-    /// Tether payout.
-    pub payout: Payout,
+    pub belt_max_elongation: Vec<R>,
+    /// Tether payout of each lane.
+    pub payout: Vec<Payout>,
 }
 
-impl State {
-    /// The initial (folded) state of a model: every stored tether node is fixed, and
-    /// a pilot mass with a firing delay is held at rest.
-    pub fn initial(model: &Model) -> State {
-        let mut inverse_mass: Vec<f64> = model.mass.iter().map(|m| 1.0 / m).collect();
+impl<R: Real> State<R> {
+    /// The initial (folded) state of a model with the lanes' parameters: every
+    /// stored tether node is fixed, and a pilot mass with a firing delay is held at
+    /// rest.
+    pub fn initial(model: &Model, lanes: &LaneParams<R>) -> State<R> {
+        let one = R::splat(1.0);
+        let mut inverse_mass: Vec<R> = lanes.mass.iter().map(|&m| one / m).collect();
         if let Some(t) = &model.tether {
             for &n in &t.nodes[1..] {
-                inverse_mass[n as usize] = 0.0;
+                inverse_mass[n as usize] = R::splat(0.0);
             }
         }
-        let mut velocity = vec![DVec3::ZERO; model.node_count];
-        for &(i, v) in &model.launch_velocity {
+        let mut velocity = vec![R::V3::ZERO; model.node_count];
+        for &(i, v) in &lanes.launch_velocity {
             velocity[i as usize] = v;
         }
-        for (k, &p) in model.pilots.iter().enumerate() {
-            if model.pilot_delay[k] > 0.0 {
-                velocity[p] = DVec3::ZERO;
-                inverse_mass[p] = 0.0;
+        for (p, &node) in model.pilots.iter().enumerate() {
+            for k in 0..R::LANES {
+                if lanes.pilot_delay[k][p] > 0.0 {
+                    velocity[node].set_lane(k, glam::DVec3::ZERO);
+                    inverse_mass[node].set_lane(k, 0.0);
+                }
             }
         }
         State {
             time: 0.0,
-            position: model.initial_position.clone(),
+            position: model.initial_position.iter().map(|&p| R::V3::splat(p)).collect(),
             velocity,
             inverse_mass,
-            belt_max_elongation: vec![0.0; model.belts.len()],
-            payout: Payout::default(),
+            belt_max_elongation: vec![R::splat(0.0); model.belts.len()],
+            payout: vec![Payout::default(); R::LANES],
         }
     }
 
-    /// The node `M_N` (last paid-out node) and `N` (fixed, inside the mechanism), if
-    /// the model has a tether. `N` is the launcher end once the tether is fully out.
-    pub fn payout_nodes(&self, model: &Model) -> Option<(usize, usize)> {
+    /// The nodes `M_N` (last paid-out node) and `N` (fixed, inside the mechanism) of
+    /// lane `k`, if the model has a tether. `N` is the launcher end once the tether
+    /// is fully out.
+    pub fn payout_nodes(&self, model: &Model, k: usize) -> Option<(usize, usize)> {
         let t = model.tether.as_ref()?;
-        let r = self.payout.released;
+        let r = self.payout[k].released;
         Some((t.nodes[r] as usize, t.nodes[r + 1] as usize))
     }
 
-    /// Released tether length r * l0, m.
-    pub fn released_length(&self, model: &Model) -> f64 {
-        model.tether.as_ref().map_or(0.0, |t| self.payout.released as f64 * t.segment_length)
+    /// Released tether length r * l0 of lane `k`, m.
+    pub fn released_length(&self, model: &Model, k: usize) -> f64 {
+        model.tether.as_ref().map_or(0.0, |t| self.payout[k].released as f64 * t.segment_length)
     }
 }

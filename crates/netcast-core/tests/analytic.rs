@@ -55,13 +55,13 @@ fn tension_only_segment_has_half_period_taut_phase_and_never_pushes() {
 fn compressed_or_zero_length_segment_gives_no_force() {
     use netcast_core::forces::thread::segment_tension;
     for (len, rate) in [(0.5, 10.0), (0.999, -1e3), (0.0, 5.0), (1.0, 100.0)] {
-        let s = segment_tension(DVec3::ZERO, DVec3::Y * len, DVec3::ZERO, DVec3::Y * rate, 1.0, 1e5, 10.0);
+        let s = segment_tension::<f64>(DVec3::ZERO, DVec3::Y * len, DVec3::ZERO, DVec3::Y * rate, 1.0, 1e5, 10.0);
         assert_eq!(s.tension, 0.0);
         assert_eq!(s.direction, DVec3::ZERO);
         assert!(s.length.is_finite());
     }
     // Taut but shortening fast: the damping would push; the clamp stops it.
-    let s = segment_tension(DVec3::ZERO, DVec3::Y * 1.001, DVec3::ZERO, DVec3::Y * -50.0, 1.0, 1e5, 10.0);
+    let s = segment_tension::<f64>(DVec3::ZERO, DVec3::Y * 1.001, DVec3::ZERO, DVec3::Y * -50.0, 1.0, 1e5, 10.0);
     assert_eq!(s.tension, 0.0);
     assert!(s.damping_tension < 0.0, "the clamp shows as negative damping tension");
 }

@@ -6,23 +6,21 @@
 //! `common::Stepper` steps in vacuum only).
 
 use glam::DVec3;
-use netcast_core::forces::brake::BrakeLaw;
 use netcast_core::forces::environment::{Environment, Ground, Orbit, Vacuum};
 use netcast_core::forces::Evaluation;
 use netcast_core::forces::ForceModel;
 use netcast_core::integrate::verlet::VelocityVerlet;
 use netcast_core::integrate::TimeStepper;
-use netcast_core::model::{LinkSet, Model, ThreadClass};
+use netcast_core::model::{LaneParams, LinkSet, Model, ThreadClass};
 use netcast_core::scenario::{EnvironmentConfig, EnvironmentKind, LaunchAxis, ThreadsConfig};
 use netcast_core::{Scenario, Simulation, State};
 use std::f64::consts::PI;
-
-const NO_BRAKE: BrakeLaw = BrakeLaw { force: 0.0, area_min: 0.0, area_max: 1.0 };
 
 /// A free-form system stepped with velocity Verlet in a given environment; it also
 /// sums the environment's work the way the run loop does.
 struct EnvStepper {
     model: Model,
+    lanes: LaneParams,
     state: State,
     current: Evaluation,
     next: Evaluation,
@@ -42,26 +40,27 @@ impl EnvStepper {
         environment: Box<dyn Environment>,
     ) -> Self {
         let model = Model::from_parts(mass, position, velocity, links);
-        let mut state = State::initial(&model);
+        let lanes = LaneParams::of(&model);
+        let mut state = State::initial(&model, &lanes);
         for &i in fixed {
             state.inverse_mass[i] = 0.0;
             state.velocity[i] = DVec3::ZERO;
         }
         let mut current = Evaluation::new(&model);
         let next = Evaluation::new(&model);
-        ForceModel { model: &model, brake: &NO_BRAKE, environment: environment.as_ref() }.evaluate(
+        ForceModel { model: &model, lanes: &lanes, environment: environment.as_ref() }.evaluate(
             &state,
             0.0,
             &state.position,
             &state.velocity,
             &mut current,
         );
-        EnvStepper { model, state, current, next, verlet: VelocityVerlet::default(), environment, work: 0.0 }
+        EnvStepper { model, lanes, state, current, next, verlet: VelocityVerlet::default(), environment, work: 0.0 }
     }
 
     fn step(&mut self, dt: f64) {
         let v0 = self.state.velocity.clone();
-        let fm = ForceModel { model: &self.model, brake: &NO_BRAKE, environment: self.environment.as_ref() };
+        let fm = ForceModel { model: &self.model, lanes: &self.lanes, environment: self.environment.as_ref() };
         // The stepper evaluates in place: keep the forces at the start of the step.
         self.next.clone_from(&self.current);
         self.verlet.step(&fm, &mut self.state, dt, &mut self.current);
@@ -133,7 +132,7 @@ fn segment_drag_matches_the_law() {
     let d = threads.mesh.diameter;
     let drag = |v: [DVec3; 2], env: &Ground| {
         let mut f = vec![DVec3::ZERO; 2];
-        env.add_forces(&model, 0.0, &model.initial_position, &v, &mut f);
+        env.add_forces(&model, &model.mass, 0.0, &model.initial_position, &v, &mut f);
         f
     };
     // Broadside at 3 m/s along +y (the ends at 2 and 4 m/s: the mean counts).
@@ -159,7 +158,7 @@ fn segment_drag_matches_the_law() {
     links.push(0, 1, 0.5, &threads.tether, ThreadClass::Tether);
     let stored = Model::from_parts(vec![1.0, 1.0], vec![DVec3::ZERO; 2], vec![DVec3::ZERO; 2], links);
     let mut f = vec![DVec3::ZERO; 2];
-    windy.add_forces(&stored, 0.0, &stored.initial_position, &[DVec3::ZERO; 2], &mut f);
+    windy.add_forces(&stored, &stored.mass, 0.0, &stored.initial_position, &[DVec3::ZERO; 2], &mut f);
     assert_eq!(f, vec![DVec3::ZERO; 2]);
 }
 
@@ -372,7 +371,7 @@ fn environment_does_not_move_fixed_nodes() {
     assert_eq!(sim.state().position[last], DVec3::ZERO);
     assert_eq!(sim.state().velocity[last], DVec3::ZERO);
     // And a stored node not yet paid out stays there too.
-    let r = sim.state().payout.released;
+    let r = sim.state().payout[0].released;
     let stored = sim.model().tether.as_ref().unwrap().nodes[r + 2] as usize;
     assert_eq!(sim.state().position[stored], DVec3::ZERO);
 }
@@ -404,13 +403,13 @@ fn drift(s: &Scenario) -> Drift {
     let orbit = Orbit::from_config(&os.environment);
     let c0 = vac[0].com;
     assert_eq!(c0, orb[0].com);
-    let (h0, u0) = (orbit.to_hill(c0.position), orbit.to_hill(c0.velocity));
+    let (h0, u0) = (orbit.to_hill::<f64>(c0.position), orbit.to_hill::<f64>(c0.velocity));
     let mut d = Drift { t: vec![], diff: vec![], free: vec![], held_back: vec![], slowing: 0.0 };
     for (a, b) in vac.iter().zip(&orb) {
         let line = c0.position + c0.velocity * a.t_s;
         d.t.push(a.t_s);
         d.diff.push(b.com.position - a.com.position);
-        d.free.push(orbit.from_hill(cw(orbit.mean_motion, a.t_s, h0, u0).0) - line);
+        d.free.push(orbit.from_hill::<f64>(cw(orbit.mean_motion, a.t_s, h0, u0).0) - line);
         d.held_back.push(line - a.com.position);
         d.slowing = d.slowing.max((a.com.velocity - c0.velocity).length() / c0.velocity.length());
     }
@@ -547,7 +546,7 @@ fn shipped_environment_scenarios_parse() {
 
 #[test]
 fn inert_environments() {
-    assert!(Vacuum.is_inert());
+    assert!(Environment::<f64>::is_inert(&Vacuum));
     let cfg = EnvironmentConfig { gravity: 0.0, air_density: 0.0, ..ground_config(0.0) };
     assert!(Ground::new(&cfg, &ThreadsConfig::default(), vec![0]).is_inert());
     assert!(!Ground::new(&ground_config(0.0), &ThreadsConfig::default(), vec![]).is_inert());

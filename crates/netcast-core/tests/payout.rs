@@ -12,11 +12,11 @@ fn node_is_released_exactly_when_distance_passes_l0() {
     let l0 = s.tether.segment_length;
     let mut released = 0;
     while !sim.is_finished() {
-        let before = sim.state().payout.released;
+        let before = sim.state().payout[0].released;
         let t = sim.model().tether.clone().unwrap();
         let len_before = sim.model().link_length(t.links[before] as usize, &sim.state().position);
         sim.step().unwrap();
-        let after = sim.state().payout.released;
+        let after = sim.state().payout[0].released;
         if after > before {
             assert_eq!(after, before + 1, "one node per step at this speed");
             let len = sim.model().link_length(t.links[before] as usize, &sim.state().position);
@@ -28,7 +28,7 @@ fn node_is_released_exactly_when_distance_passes_l0() {
         }
         // The paid-out mass equals the paid-out length times the linear density.
         let paid: f64 = t.nodes[1..=after].iter().map(|&n| sim.model().mass[n as usize]).sum();
-        let expected = sim.state().released_length(sim.model()) * t.linear_density;
+        let expected = sim.state().released_length(sim.model(), 0) * t.linear_density;
         assert!((paid - expected).abs() <= 1e-12 * expected.max(1.0));
         // Stored nodes stay at the launcher.
         for &n in &t.nodes[after + 1..] {
@@ -46,12 +46,12 @@ struct BrakeWindow {
 }
 impl Observer for BrakeWindow {
     fn frame(&mut self, f: &Frame<'_>) {
-        let (m, n) = f.state.payout_nodes(f.model).unwrap();
+        let (m, n) = f.state.payout_nodes(f.model, 0).unwrap();
         let r = f.state.position[m] - f.state.position[n];
         let paying_out = r.dot(f.state.velocity[m]) > 0.0;
         let frac = f.evaluation.spread_area / f.model.design_area;
         let inside = frac >= self.window.0 && frac <= self.window.1;
-        match f.evaluation.brake {
+        match f.evaluation.brake[0] {
             Some((node, force)) => {
                 assert_eq!(node, m, "the brake acts on M_N");
                 assert!(inside && paying_out, "brake at area fraction {frac} while paying out = {paying_out}");

@@ -122,7 +122,7 @@ impl Observer for Recorder<'_> {
         let snap = |index| Snapshot {
             t_s: f.state.time,
             index,
-            released: f.state.payout.released,
+            released: f.state.payout[0].released,
             position: f.state.position.clone(),
         };
         if let Some(k) = f.snapshot {
@@ -142,7 +142,7 @@ impl Observer for Recorder<'_> {
                     &f.state.position,
                     &tensions,
                     &f.evaluation.belt_force,
-                    f.state.payout.released,
+                    f.state.payout[0].released,
                 ) {
                     self.error = Some(e);
                 }

@@ -14,13 +14,13 @@ pub mod environment;
 pub mod tear_belt;
 pub mod thread;
 
-use crate::model::{LinkSet, Model};
+use crate::lane::{Mask, Real, Vec3};
+use crate::model::{LaneParams, LinkSet, Model};
 use crate::state::State;
-use brake::BrakeLaw;
 use environment::Environment;
 use glam::DVec3;
 use rayon::prelude::*;
-use tear_belt::{belt_force, BeltLengths};
+use tear_belt::belt_force;
 use thread::segment_tension;
 
 /// Link count from which a model's force pass is split into blocks that run in
@@ -29,46 +29,82 @@ use thread::segment_tension;
 /// serial step (paired medians), and 5 to 10 % slower than it on one thread.
 pub const PARALLEL_MIN: usize = 16384;
 
-/// Everything one force evaluation produces; reused from step to step.
-#[derive(Clone, Debug, Default)]
-pub struct Evaluation {
+/// Everything one force evaluation produces, per lane; reused from step to step.
+#[derive(Clone, Debug)]
+pub struct Evaluation<R: Real = f64> {
     /// Total force on each node, N.
-    pub force: Vec<DVec3>,
+    pub force: Vec<R::V3>,
     /// The threads' damping part of the force on each node, N (for the energy budget).
-    pub damping_force: Vec<DVec3>,
+    pub damping_force: Vec<R::V3>,
     /// Largest thread tension in each class ([`crate::ThreadClass`] order), N.
-    pub max_tension: [f64; 5],
+    pub max_tension: [R; 5],
     /// Each link's tension T, N.
-    pub tension: Vec<f64>,
+    pub tension: Vec<R>,
     /// Each belt's force magnitude S, N.
-    pub belt_force: Vec<f64>,
+    pub belt_force: Vec<R>,
     /// Each belt's elongation e, m.
-    pub belt_elongation: Vec<f64>,
+    pub belt_elongation: Vec<R>,
     /// Each belt's force vector on its first node, N.
-    pub belt_vector: Vec<DVec3>,
-    /// The brake: the node it acts on and its force, N.
-    pub brake: Option<(usize, DVec3)>,
+    pub belt_vector: Vec<R::V3>,
+    /// The brake, per lane: the node it acts on and its force, N.
+    pub brake: Vec<Option<(usize, DVec3)>>,
     /// Environment force on each node, N (empty when the environment is inert).
-    pub environment_force: Vec<DVec3>,
+    pub environment_force: Vec<R::V3>,
     /// Spread area at these positions, m^2.
-    pub spread_area: f64,
+    pub spread_area: R,
 }
 
-impl Evaluation {
+impl<R: Real> Evaluation<R> {
     /// Buffers sized for a model.
-    pub fn new(model: &Model) -> Evaluation {
+    pub fn new(model: &Model) -> Evaluation<R> {
+        let zero = R::splat(0.0);
         Evaluation {
-            force: vec![DVec3::ZERO; model.node_count],
-            damping_force: vec![DVec3::ZERO; model.node_count],
-            max_tension: [0.0; 5],
-            tension: vec![0.0; model.links.len()],
-            belt_force: vec![0.0; model.belts.len()],
-            belt_elongation: vec![0.0; model.belts.len()],
-            belt_vector: vec![DVec3::ZERO; model.belts.len()],
-            brake: None,
+            force: vec![R::V3::ZERO; model.node_count],
+            damping_force: vec![R::V3::ZERO; model.node_count],
+            max_tension: [zero; 5],
+            tension: vec![zero; model.links.len()],
+            belt_force: vec![zero; model.belts.len()],
+            belt_elongation: vec![zero; model.belts.len()],
+            belt_vector: vec![R::V3::ZERO; model.belts.len()],
+            brake: vec![None; R::LANES],
             environment_force: Vec::new(),
-            spread_area: 0.0,
+            spread_area: zero,
         }
+    }
+
+    /// Takes the lanes `mask` of `other` (an evaluation of the same model), keeping
+    /// the other lanes.
+    pub fn take_lanes(&mut self, mask: R::Mask, other: &Evaluation<R>) {
+        if mask.all() {
+            self.clone_from(other);
+            return;
+        }
+        let v3 = |a: &mut Vec<R::V3>, b: &Vec<R::V3>| {
+            for (x, y) in a.iter_mut().zip(b) {
+                *x = R::V3::select(mask, *y, *x);
+            }
+        };
+        let re = |a: &mut Vec<R>, b: &Vec<R>| {
+            for (x, y) in a.iter_mut().zip(b) {
+                *x = R::select(mask, *y, *x);
+            }
+        };
+        v3(&mut self.force, &other.force);
+        v3(&mut self.damping_force, &other.damping_force);
+        for c in 0..5 {
+            self.max_tension[c] = R::select(mask, other.max_tension[c], self.max_tension[c]);
+        }
+        re(&mut self.tension, &other.tension);
+        re(&mut self.belt_force, &other.belt_force);
+        re(&mut self.belt_elongation, &other.belt_elongation);
+        v3(&mut self.belt_vector, &other.belt_vector);
+        for k in 0..R::LANES {
+            if mask.lane(k) {
+                self.brake[k] = other.brake[k];
+            }
+        }
+        v3(&mut self.environment_force, &other.environment_force);
+        self.spread_area = R::select(mask, other.spread_area, self.spread_area);
     }
 }
 
@@ -77,21 +113,22 @@ impl Evaluation {
 /// the links of `range`.
 /// Returns the largest tension in each class.
 #[allow(clippy::too_many_arguments)]
-#[inline]
-fn add_links(
+#[inline(always)]
+fn add_links<R: Real>(
     links: &LinkSet,
     range: (u32, u32),
     node_start: usize,
-    position: &[DVec3],
-    velocity: &[DVec3],
-    force: &mut [DVec3],
-    damping: &mut [DVec3],
-    tension: &mut [f64],
-) -> [f64; 5] {
-    let mut max = [0.0f64; 5];
+    position: &[R::V3],
+    velocity: &[R::V3],
+    force: &mut [R::V3],
+    damping: &mut [R::V3],
+    tension: &mut [R],
+) -> [R; 5] {
+    let zero = R::splat(0.0);
+    let mut max = [zero; 5];
     for (t, l) in tension.iter_mut().zip(range.0 as usize..range.1 as usize) {
         let (a, b) = (links.a[l] as usize - node_start, links.b[l] as usize - node_start);
-        let s = segment_tension(
+        let s = segment_tension::<R>(
             position[a],
             position[b],
             velocity[a],
@@ -101,8 +138,11 @@ fn add_links(
             links.damping[l],
         );
         *t = s.tension;
-        if s.tension == 0.0 && s.damping_tension == 0.0 {
-            continue; // slack
+        // A slack lane adds zero, which leaves every force sum as it was (the sums
+        // start at +0 and never become -0): skipping it when all lanes are slack
+        // gives the same bits.
+        if (s.tension.eq_lanes(zero) & s.damping_tension.eq_lanes(zero)).all() {
+            continue;
         }
         let c = links.class[l] as usize;
         max[c] = max[c].max(s.tension);
@@ -119,42 +159,37 @@ fn add_links(
 /// several) and returns the largest tension per class over them: the first half of
 /// the force pass, for [`ForceModel::evaluate`] and the steppers that fuse their
 /// node updates into it.
-pub(crate) fn links_of_blocks<T: Send>(tasks: Vec<T>, block: impl Fn(T) -> [f64; 5] + Sync + Send) -> [f64; 5] {
+pub(crate) fn links_of_blocks<R: Real, T: Send>(tasks: Vec<T>, block: impl Fn(T) -> [R; 5] + Sync + Send) -> [R; 5] {
+    let zero = [R::splat(0.0); 5];
     if tasks.len() > 1 {
-        tasks.into_par_iter().map(block).reduce(|| [0.0; 5], max_tensions)
+        tasks.into_par_iter().map(block).reduce(|| zero, max_tensions)
     } else {
-        tasks.into_iter().map(block).fold([0.0; 5], max_tensions)
+        tasks.into_iter().map(block).fold(zero, max_tensions)
     }
 }
 
 /// The larger of two per-class tension maxima, class by class.
-fn max_tensions(a: [f64; 5], b: [f64; 5]) -> [f64; 5] {
+fn max_tensions<R: Real>(a: [R; 5], b: [R; 5]) -> [R; 5] {
     std::array::from_fn(|c| a[c].max(b[c]))
-}
-
-/// Per-belt lengths.
-#[inline]
-pub fn belt_lengths(model: &Model, k: usize) -> BeltLengths {
-    BeltLengths { force: model.belt_params.force, l1: model.belts.l1[k], l2: model.belts.l2[k], l3: model.belts.l3[k] }
 }
 
 /// The model with its control and environment laws: everything a force
 /// evaluation needs besides the state.
-pub struct ForceModel<'a> {
+pub struct ForceModel<'a, R: Real = f64> {
     /// The net.
     pub model: &'a Model,
-    /// The tether brake.
-    pub brake: &'a BrakeLaw,
+    /// What differs between the lanes: masses, launch, belts and brake.
+    pub lanes: &'a LaneParams<R>,
     /// The surroundings.
-    pub environment: &'a dyn Environment,
+    pub environment: &'a dyn Environment<R>,
 }
 
-impl ForceModel<'_> {
+impl<R: Real> ForceModel<'_, R> {
     /// Evaluates all forces at time `time` (s) and trial positions and velocities,
     /// with the committed history of `state` (belt maxima, payout), into `out`.
     /// This is the one force path: every integrator and the run loop call it, or
     /// its two halves [`ForceModel::block_links`] and [`ForceModel::finish`].
-    pub fn evaluate(&self, state: &State, time: f64, position: &[DVec3], velocity: &[DVec3], out: &mut Evaluation) {
+    pub fn evaluate(&self, state: &State<R>, time: f64, position: &[R::V3], velocity: &[R::V3], out: &mut Evaluation<R>) {
         let sched = &self.model.schedule;
         // The blocks: each owns its nodes' forces and its links' tensions.
         let mut tasks = Vec::with_capacity(sched.node_ranges.len());
@@ -169,7 +204,7 @@ impl ForceModel<'_> {
                 tasks.push((k, f, d, t));
             }
         }
-        let block = |(k, f, d, t): (usize, &mut [DVec3], &mut [DVec3], &mut [f64])| {
+        let block = |(k, f, d, t): (usize, &mut [R::V3], &mut [R::V3], &mut [R])| {
             let (n0, n1) = sched.node_ranges[k];
             let r = n0 as usize..n1 as usize;
             self.block_links(k, &position[r.clone()], &velocity[r], f, d, t)
@@ -183,20 +218,21 @@ impl ForceModel<'_> {
     /// block's nodes. `position`, `velocity`, `force` and `damping` hold the
     /// block's nodes, `tension` its links. Blocks touch disjoint nodes, so they
     /// may run in parallel. Returns the largest tension in each class.
+    #[inline(always)]
     pub fn block_links(
         &self,
         block: usize,
-        position: &[DVec3],
-        velocity: &[DVec3],
-        force: &mut [DVec3],
-        damping: &mut [DVec3],
-        tension: &mut [f64],
-    ) -> [f64; 5] {
+        position: &[R::V3],
+        velocity: &[R::V3],
+        force: &mut [R::V3],
+        damping: &mut [R::V3],
+        tension: &mut [R],
+    ) -> [R; 5] {
         let sched = &self.model.schedule;
-        force.fill(DVec3::ZERO);
-        damping.fill(DVec3::ZERO);
+        force.fill(R::V3::ZERO);
+        damping.fill(R::V3::ZERO);
         let n0 = sched.node_ranges[block].0 as usize;
-        add_links(&self.model.links, sched.link_ranges[block], n0, position, velocity, force, damping, tension)
+        add_links::<R>(&self.model.links, sched.link_ranges[block], n0, position, velocity, force, damping, tension)
     }
 
     /// The second half of [`ForceModel::evaluate`], once every block's links are in
@@ -207,12 +243,12 @@ impl ForceModel<'_> {
     /// ([`crate::parallel::keep_awake`]).
     pub fn finish(
         &self,
-        state: &State,
+        state: &State<R>,
         time: f64,
-        position: &[DVec3],
-        velocity: &[DVec3],
-        out: &mut Evaluation,
-        block_max: [f64; 5],
+        position: &[R::V3],
+        velocity: &[R::V3],
+        out: &mut Evaluation<R>,
+        block_max: [R; 5],
     ) {
         crate::parallel::keep_awake(self.model.schedule.is_parallel(), || {
             self.finish_here(state, time, position, velocity, out, block_max)
@@ -222,18 +258,18 @@ impl ForceModel<'_> {
     #[allow(clippy::too_many_arguments)]
     fn finish_here(
         &self,
-        state: &State,
+        state: &State<R>,
         time: f64,
-        position: &[DVec3],
-        velocity: &[DVec3],
-        out: &mut Evaluation,
-        block_max: [f64; 5],
+        position: &[R::V3],
+        velocity: &[R::V3],
+        out: &mut Evaluation<R>,
+        block_max: [R; 5],
     ) {
-        let (model, brake, environment) = (self.model, self.brake, self.environment);
+        let (model, lanes, environment) = (self.model, self.lanes, self.environment);
         let links = &model.links;
         let sched = &model.schedule;
         let (b0, b1) = sched.boundary;
-        let boundary = add_links(
+        let boundary = add_links::<R>(
             links,
             sched.boundary,
             0,
@@ -247,35 +283,42 @@ impl ForceModel<'_> {
         // Belts, in order.
         let belts = &model.belts;
         let law = model.belt_params.law;
+        let zero = R::splat(0.0);
         for k in 0..belts.len() {
             let (a, b) = (belts.a[k] as usize, belts.b[k] as usize);
             let d = position[b] - position[a];
             let dist = d.length();
-            let e = dist - belts.folded_length[k];
-            let dir = if dist > 0.0 { d / dist } else { DVec3::ZERO };
+            let e = dist - R::splat(belts.folded_length[k]);
+            let dir = R::V3::select(dist.gt(zero), d / dist, R::V3::ZERO);
             let edot = (velocity[b] - velocity[a]).dot(dir);
-            let s = belt_force(law, &belt_lengths(model, k), e, edot, state.belt_max_elongation[k]);
+            let s = belt_force(law, &lanes.belt(k), e, edot, state.belt_max_elongation[k]);
             out.belt_force[k] = s;
             out.belt_elongation[k] = e;
             out.belt_vector[k] = dir * s;
             out.force[a] += dir * s;
             out.force[b] -= dir * s;
         }
-        out.spread_area = crate::metrics::area::spread_area(position, &model.perimeter);
-        out.brake = None;
-        if let Some((m, n)) = state.payout_nodes(model) {
-            let fb = brake.force_on(position[m] - position[n], velocity[m], out.spread_area / model.design_area);
-            if fb != DVec3::ZERO {
-                out.force[m] += fb;
-                out.brake = Some((m, fb));
+        out.spread_area = crate::metrics::area::spread_area::<R>(position, &model.perimeter);
+        // The brake acts on each lane's own M_N: the law at f64, lane by lane.
+        for k in 0..R::LANES {
+            out.brake[k] = None;
+            if let Some((m, n)) = state.payout_nodes(model, k) {
+                let fraction = out.spread_area.lane(k) / model.design_area;
+                let fb = lanes.brake[k].force_on(position[m].lane(k) - position[n].lane(k), velocity[m].lane(k), fraction);
+                if fb != DVec3::ZERO {
+                    let mut f = out.force[m];
+                    f.set_lane(k, f.lane(k) + fb);
+                    out.force[m] = f;
+                    out.brake[k] = Some((m, fb));
+                }
             }
         }
         if environment.is_inert() {
             out.environment_force.clear();
         } else {
             out.environment_force.clear();
-            out.environment_force.resize(model.node_count, DVec3::ZERO);
-            environment.add_forces(model, time, position, velocity, &mut out.environment_force);
+            out.environment_force.resize(model.node_count, R::V3::ZERO);
+            environment.add_forces(model, &lanes.mass, time, position, velocity, &mut out.environment_force);
             for (f, fe) in out.force.iter_mut().zip(&out.environment_force) {
                 *f += *fe;
             }

@@ -30,43 +30,41 @@
 //! Both laws break for good once `e_max >= l3`.
 
 pub use crate::scenario::BeltLaw;
+use crate::lane::Real;
 
-/// The lengths and force of one belt.
+/// The lengths and force of one belt (per lane).
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub struct BeltLengths {
+pub struct BeltLengths<R: Real = f64> {
     /// Tearing force f, N.
-    pub force: f64,
+    pub force: R,
     /// End of the elastic branch, m.
-    pub l1: f64,
+    pub l1: R,
     /// Start of softening, m.
-    pub l2: f64,
+    pub l2: R,
     /// Breaking elongation, m.
-    pub l3: f64,
+    pub l3: R,
 }
 
-impl BeltLengths {
+impl<R: Real> BeltLengths<R> {
     /// Elastic stiffness k_b = f / l1, N/m.
     #[inline]
-    pub fn stiffness(&self) -> f64 {
+    pub fn stiffness(&self) -> R {
         self.force / self.l1
     }
 
     /// The loading envelope S_env(e), N.
     #[inline]
-    pub fn envelope(&self, e: f64) -> f64 {
-        if e <= 0.0 {
-            0.0
-        } else if e < self.l1 {
-            self.force * e / self.l1
-        } else if e <= self.l2 {
-            self.force
-        } else if e < self.l3 {
-            self.force * (self.l3 - e) / (self.l3 - self.l2)
-        } else {
-            0.0
-        }
+    pub fn envelope(&self, e: R) -> R {
+        let zero = R::splat(0.0);
+        let soft = self.force * (self.l3 - e) / (self.l3 - self.l2);
+        let s = R::select(e.lt(self.l3), soft, zero);
+        let s = R::select(e.le(self.l2), self.force, s);
+        let s = R::select(e.lt(self.l1), self.force * e / self.l1, s);
+        R::select(e.le(zero), zero, s)
     }
+}
 
+impl BeltLengths<f64> {
     /// Work along the envelope from 0 to `e`, J.
     pub fn envelope_work(&self, e: f64) -> f64 {
         let f = self.force;
@@ -85,6 +83,7 @@ impl BeltLengths {
 
 /// Force of a belt, N, at elongation `e` (m) and rate `edot` (m/s), with history
 /// `e_max` (m). Pure: the caller commits `e_max = max(e_max, e)` after a step.
+/// Generic over the lane type; the law's branches are masks.
 ///
 /// ```
 /// use netcast_core::forces::tear_belt::{belt_force, BeltLaw, BeltLengths};
@@ -97,43 +96,35 @@ impl BeltLengths {
 /// assert_eq!(belt_force(law, &b, 0.5, 1.0, 1.0), 0.0);      // broken for good
 /// ```
 #[inline]
-pub fn belt_force(law: BeltLaw, b: &BeltLengths, e: f64, edot: f64, e_max: f64) -> f64 {
-    if e_max >= b.l3 || e >= b.l3 {
-        return 0.0;
-    }
-    match law {
+pub fn belt_force<R: Real>(law: BeltLaw, b: &BeltLengths<R>, e: R, edot: R, e_max: R) -> R {
+    let zero = R::splat(0.0);
+    let broken = e_max.ge(b.l3) | e.ge(b.l3);
+    let s = match law {
         BeltLaw::ElasticPlastic => {
-            if e >= e_max {
-                b.envelope(e)
-            } else {
-                (b.envelope(e_max) - b.stiffness() * (e_max - e)).max(0.0)
-            }
+            let unloading = (b.envelope(e_max) - b.stiffness() * (e_max - e)).max(zero);
+            R::select(e.ge(e_max), b.envelope(e), unloading)
         }
         BeltLaw::Paper => {
-            let torn = e_max.max(e) >= b.l1;
-            if !torn || (edot > 0.0 && e >= b.l1) {
-                b.envelope(e)
-            } else {
-                0.0
-            }
+            let torn = e_max.max(e).ge(b.l1);
+            let on_envelope = !torn | (edot.gt(zero) & e.ge(b.l1));
+            R::select(on_envelope, b.envelope(e), zero)
         }
-    }
+    };
+    R::select(broken, zero, s)
 }
 
 /// Elastic (recoverable) energy stored in a belt, J.
 #[inline]
-pub fn belt_elastic_energy(law: BeltLaw, b: &BeltLengths, e: f64, e_max: f64) -> f64 {
+pub fn belt_elastic_energy<R: Real>(law: BeltLaw, b: &BeltLengths<R>, e: R, e_max: R) -> R {
+    let zero = R::splat(0.0);
     match law {
         BeltLaw::ElasticPlastic => {
-            let s = belt_force(law, b, e, 0.0, e_max);
-            0.5 * s * s / b.stiffness()
+            let s = belt_force(law, b, e, zero, e_max);
+            R::splat(0.5) * s * s / b.stiffness()
         }
         BeltLaw::Paper => {
-            if e_max.max(e) >= b.l1 || e <= 0.0 {
-                0.0
-            } else {
-                0.5 * b.stiffness() * e * e
-            }
+            let gone = e_max.max(e).ge(b.l1) | e.le(zero);
+            R::select(gone, zero, R::splat(0.5) * b.stiffness() * e * e)
         }
     }
 }

@@ -17,56 +17,62 @@
 //! `l > l0`. The rest, `T_d = T - k (l - l0)`, is the damping part; its power
 //! `T_d ldot` is never negative, so damping only dissipates.
 
-use glam::DVec3;
+use crate::lane::{Mask, Real, Vec3};
 
-/// One segment's tension, evaluated at a state.
-#[derive(Clone, Copy, Debug, Default, PartialEq)]
-pub struct SegmentTension {
+/// One segment's tension, evaluated at a state (per lane).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct SegmentTension<R: Real = f64> {
     /// Unit vector from the first node to the second (zero for a slack segment).
-    pub direction: DVec3,
+    pub direction: R::V3,
     /// Tension T >= 0, N.
-    pub tension: f64,
+    pub tension: R,
     /// Length l, m.
-    pub length: f64,
+    pub length: R,
     /// Damping part of the tension T_d = T - k (l - l0), N.
-    pub damping_tension: f64,
+    pub damping_tension: R,
 }
 
 /// Tension of one tension-only spring-damper from `a` to `b`: the force on `a` is
-/// `tension * direction`, on `b` its opposite.
+/// `tension * direction`, on `b` its opposite. Generic over the lane type: slack
+/// lanes (`l <= l0`) give zero through a mask, so every lane runs the same code.
 ///
 /// ```
 /// use glam::DVec3;
 /// use netcast_core::forces::thread::segment_tension;
 /// // 1 m rest length, stretched to 1.01 m, at rest: T = k * 0.01.
-/// let s = segment_tension(DVec3::ZERO, DVec3::X * 1.01, DVec3::ZERO, DVec3::ZERO, 1.0, 1000.0, 0.0);
+/// let s = segment_tension::<f64>(DVec3::ZERO, DVec3::X * 1.01, DVec3::ZERO, DVec3::ZERO, 1.0, 1000.0, 0.0);
 /// assert!((s.tension - 10.0).abs() < 1e-9);
 /// assert_eq!(s.direction, DVec3::X); // pulls the first node toward the second
 /// // Compressed: no force.
-/// let s = segment_tension(DVec3::ZERO, DVec3::X * 0.9, DVec3::ZERO, DVec3::ZERO, 1.0, 1000.0, 0.0);
+/// let s = segment_tension::<f64>(DVec3::ZERO, DVec3::X * 0.9, DVec3::ZERO, DVec3::ZERO, 1.0, 1000.0, 0.0);
 /// assert_eq!(s.tension, 0.0);
 /// ```
-#[inline]
-pub fn segment_tension(ra: DVec3, rb: DVec3, va: DVec3, vb: DVec3, l0: f64, k: f64, c: f64) -> SegmentTension {
+#[inline(always)]
+pub fn segment_tension<R: Real>(ra: R::V3, rb: R::V3, va: R::V3, vb: R::V3, l0: f64, k: f64, c: f64) -> SegmentTension<R> {
     let d = rb - ra;
     let l2 = d.length_squared();
-    if l2 <= l0 * l0 {
-        return SegmentTension { direction: DVec3::ZERO, tension: 0.0, length: l2.sqrt(), damping_tension: 0.0 };
-    }
     let l = l2.sqrt();
+    let taut = l2.gt(R::splat(l0 * l0));
+    if !taut.any() {
+        return SegmentTension { direction: R::V3::ZERO, tension: R::splat(0.0), length: l, damping_tension: R::splat(0.0) };
+    }
+    // Slack lanes divide by a length that may be zero: their values are replaced below.
     let e = d / l;
-    let elastic = k * (l - l0);
+    let elastic = R::splat(k) * (l - R::splat(l0));
     let ldot = (vb - va).dot(e);
-    let tension = (elastic + c * ldot).max(0.0);
-    SegmentTension { direction: e, tension, length: l, damping_tension: tension - elastic }
+    let tension = (elastic + R::splat(c) * ldot).max(R::splat(0.0));
+    let zero = R::splat(0.0);
+    SegmentTension {
+        direction: R::V3::select(taut, e, R::V3::ZERO),
+        tension: R::select(taut, tension, zero),
+        length: l,
+        damping_tension: R::select(taut, tension - elastic, zero),
+    }
 }
 
 /// Elastic energy of a segment of length `l`, J.
 #[inline]
-pub fn elastic_energy(l: f64, l0: f64, k: f64) -> f64 {
-    if l > l0 {
-        0.5 * k * (l - l0) * (l - l0)
-    } else {
-        0.0
-    }
+pub fn elastic_energy<R: Real>(l: R, l0: f64, k: f64) -> R {
+    let s = l - R::splat(l0);
+    R::select(l.gt(R::splat(l0)), R::splat(0.5 * k) * s * s, R::splat(0.0))
 }

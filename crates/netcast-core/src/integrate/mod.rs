@@ -13,13 +13,14 @@ pub mod rk4;
 pub mod verlet;
 
 use crate::forces::{Evaluation, ForceModel};
+use crate::lane::Real;
 use crate::state::State;
 
-/// A time-stepping scheme.
-pub trait TimeStepper: Send {
+/// A time-stepping scheme, generic over the lane type (one flight, or a batch).
+pub trait TimeStepper<R: Real = f64>: Send {
     /// Advances `state` (positions, velocities, time) by `dt` seconds. `evaluation`
     /// holds the forces at the state on entry, and those at the state on exit on return.
-    fn step(&mut self, forces: &ForceModel<'_>, state: &mut State, dt: f64, evaluation: &mut Evaluation);
+    fn step(&mut self, forces: &ForceModel<'_, R>, state: &mut State<R>, dt: f64, evaluation: &mut Evaluation<R>);
     /// Force evaluations per step (work counter).
     fn evaluations_per_step(&self) -> usize;
     /// The scheme's scenario name (`"verlet"`, `"rk4"`).

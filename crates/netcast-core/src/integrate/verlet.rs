@@ -22,29 +22,35 @@
 use super::TimeStepper;
 use crate::forces::Evaluation;
 use crate::forces::ForceModel;
+use crate::lane::{Real, Vec3};
 use crate::state::State;
-use glam::DVec3;
 
 /// Velocity Verlet with predicted velocities for the damping forces.
-#[derive(Clone, Debug, Default)]
-pub struct VelocityVerlet {
-    predicted: Vec<DVec3>,
+#[derive(Clone, Debug)]
+pub struct VelocityVerlet<R: Real = f64> {
+    predicted: Vec<R::V3>,
 }
 
-impl TimeStepper for VelocityVerlet {
-    fn step(&mut self, forces: &ForceModel<'_>, state: &mut State, dt: f64, evaluation: &mut Evaluation) {
+impl<R: Real> Default for VelocityVerlet<R> {
+    fn default() -> Self {
+        VelocityVerlet { predicted: Vec::new() }
+    }
+}
+
+impl<R: Real> TimeStepper<R> for VelocityVerlet<R> {
+    fn step(&mut self, forces: &ForceModel<'_, R>, state: &mut State<R>, dt: f64, evaluation: &mut Evaluation<R>) {
         let n = state.position.len();
-        self.predicted.resize(n, DVec3::ZERO);
-        let half = 0.5 * dt;
-        let first = |x: &mut [DVec3], v: &mut [DVec3], p: &mut [DVec3], f: &[DVec3], im: &[f64]| {
+        self.predicted.resize(n, R::V3::ZERO);
+        let (half, dt_r) = (R::splat(0.5 * dt), R::splat(dt));
+        let first = |x: &mut [R::V3], v: &mut [R::V3], p: &mut [R::V3], f: &[R::V3], im: &[R]| {
             for ((((x, v), p), f), &im) in x.iter_mut().zip(v.iter_mut()).zip(p.iter_mut()).zip(f).zip(im) {
                 let a = *f * im;
                 *v += a * half;
-                *x += *v * dt;
+                *x += *v * dt_r;
                 *p = *v + a * half;
             }
         };
-        let last = |v: &mut [DVec3], f: &[DVec3], im: &[f64]| {
+        let last = |v: &mut [R::V3], f: &[R::V3], im: &[R]| {
             for ((v, f), &im) in v.iter_mut().zip(f).zip(im) {
                 *v += *f * (im * half);
             }
@@ -73,17 +79,17 @@ impl TimeStepper for VelocityVerlet {
                 tasks.push((k, xk, vk, pk, fk, dk, tk, ik));
             }
         }
-        type Task<'a> = (
+        #[allow(clippy::type_complexity)]
+        let block = |(k, x, v, p, f, d, t, im): (
             usize,
-            &'a mut [DVec3],
-            &'a mut [DVec3],
-            &'a mut [DVec3],
-            &'a mut [DVec3],
-            &'a mut [DVec3],
-            &'a mut [f64],
-            &'a [f64],
-        );
-        let block = |(k, x, v, p, f, d, t, im): Task<'_>| {
+            &mut [R::V3],
+            &mut [R::V3],
+            &mut [R::V3],
+            &mut [R::V3],
+            &mut [R::V3],
+            &mut [R],
+            &[R],
+        )| {
             first(x, v, p, f, im);
             forces.block_links(k, x, p, f, d, t)
         };

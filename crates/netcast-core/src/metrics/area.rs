@@ -5,6 +5,7 @@
 //! formula `A = |sum_k (x_k y_(k+1) - x_(k+1) y_k)| / 2` (m^2). The convex-hull area
 //! of all projected net nodes is reported beside it.
 
+use crate::lane::{Real, Vec3};
 use glam::{DVec2, DVec3};
 
 /// Shoelace area of the polygon through `ring` (indices into `position`), projected
@@ -14,17 +15,17 @@ use glam::{DVec2, DVec3};
 /// use glam::DVec3;
 /// use netcast_core::metrics::area::spread_area;
 /// let p = [DVec3::new(0.0, 0.0, 1.0), DVec3::new(2.0, 0.0, 5.0), DVec3::new(2.0, 3.0, 0.0), DVec3::new(0.0, 3.0, 0.0)];
-/// assert_eq!(spread_area(&p, &[0, 1, 2, 3]), 6.0);
+/// assert_eq!(spread_area::<f64>(&p, &[0, 1, 2, 3]), 6.0);
 /// ```
-pub fn spread_area(position: &[DVec3], ring: &[u32]) -> f64 {
+pub fn spread_area<R: Real>(position: &[R::V3], ring: &[u32]) -> R {
     let n = ring.len();
-    let mut twice = 0.0;
+    let mut twice = R::splat(0.0);
     for k in 0..n {
         let a = position[ring[k] as usize];
         let b = position[ring[(k + 1) % n] as usize];
-        twice += a.x * b.y - b.x * a.y;
+        twice += a.x() * b.y() - b.x() * a.y();
     }
-    0.5 * twice.abs()
+    R::splat(0.5) * twice.abs()
 }
 
 /// Area of the convex hull of the points' x-y projections, m^2 (Andrew's monotone chain).

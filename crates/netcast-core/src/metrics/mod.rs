@@ -5,28 +5,41 @@ pub mod area;
 pub mod energy;
 pub mod working;
 
+use crate::lane::{Real, Vec3};
 use crate::model::Model;
 use glam::DVec3;
 
 /// Centre of mass of the net (mesh nodes, centre node and pilot masses; not the
-/// tether) and its velocity: positions in m, velocity in m/s.
+/// tether) and its velocity: positions in m, velocity in m/s. `V` is a lane vector
+/// in the generic step, `DVec3` in reports.
 #[derive(Clone, Copy, Debug, Default, PartialEq, serde::Serialize, serde::Deserialize)]
-pub struct CentreOfMass {
+pub struct CentreOfMass<V = DVec3> {
     /// Position, m.
-    pub position: DVec3,
+    pub position: V,
     /// Velocity, m/s.
-    pub velocity: DVec3,
+    pub velocity: V,
 }
 
-/// Mass-weighted mean position and velocity of the net nodes and pilot masses.
-pub fn centre_of_mass(model: &Model, position: &[DVec3], velocity: &[DVec3]) -> CentreOfMass {
+impl<V> CentreOfMass<V> {
+    /// Lane `k` of a lane centre of mass.
+    pub fn lane<R: Real<V3 = V>>(&self, k: usize) -> CentreOfMass
+    where
+        V: Vec3<R>,
+    {
+        CentreOfMass { position: self.position.lane(k), velocity: self.velocity.lane(k) }
+    }
+}
+
+/// Mass-weighted mean position and velocity of the net nodes and pilot masses,
+/// with the nodes' masses `mass` (kg, per lane).
+pub fn centre_of_mass<R: Real>(model: &Model, mass: &[R], position: &[R::V3], velocity: &[R::V3]) -> CentreOfMass<R::V3> {
     let n = model.net_node_count;
     let (m, p, v) = crate::parallel::reduce_node_blocks(
         model,
         |r| {
             let r = r.start.min(n)..r.end.min(n);
-            let (mut m, mut p, mut v) = (0.0, DVec3::ZERO, DVec3::ZERO);
-            for ((&mi, x), u) in model.mass[r.clone()].iter().zip(&position[r.clone()]).zip(&velocity[r]) {
+            let (mut m, mut p, mut v) = (R::splat(0.0), R::V3::ZERO, R::V3::ZERO);
+            for ((&mi, x), u) in mass[r.clone()].iter().zip(&position[r.clone()]).zip(&velocity[r]) {
                 m += mi;
                 p += *x * mi;
                 v += *u * mi;

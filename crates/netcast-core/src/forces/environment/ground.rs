@@ -22,6 +22,7 @@
 use super::Environment;
 use crate::model::{Model, ThreadClass};
 use crate::scenario::{EnvironmentConfig, Scenario, ThreadsConfig};
+use crate::lane::{Mask, Real, Vec3};
 use glam::DVec3;
 use std::f64::consts::PI;
 
@@ -88,44 +89,56 @@ impl Ground {
     }
 }
 
-impl Environment for Ground {
-    fn is_inert(&self) -> bool {
+impl Ground {
+    /// Whether there is neither gravity nor air.
+    pub fn is_inert(&self) -> bool {
         self.gravity == DVec3::ZERO && !self.has_air()
     }
+}
 
-    fn add_forces(&self, model: &Model, _time: f64, position: &[DVec3], velocity: &[DVec3], force: &mut [DVec3]) {
+impl<R: Real> Environment<R> for Ground {
+    fn is_inert(&self) -> bool {
+        Ground::is_inert(self)
+    }
+
+    fn add_forces(&self, model: &Model, mass: &[R], _time: f64, position: &[R::V3], velocity: &[R::V3], force: &mut [R::V3]) {
         if self.gravity != DVec3::ZERO {
-            for (f, &m) in force.iter_mut().zip(&model.mass) {
-                *f += self.gravity * m;
+            let g = R::V3::splat(self.gravity);
+            for (f, &m) in force.iter_mut().zip(mass) {
+                *f += g * m;
             }
         }
         if !self.has_air() {
             return;
         }
         let q = 0.5 * self.air_density;
-        let (cn, ct) = (self.thread_drag_coefficient, self.tangential_drag_coefficient * PI);
+        let (cn, ct) = (R::splat(self.thread_drag_coefficient), R::splat(self.tangential_drag_coefficient * PI));
+        let wind = R::V3::splat(self.wind);
         let links = &model.links;
         for l in 0..links.len() {
             let (a, b) = (links.a[l] as usize, links.b[l] as usize);
             let r = position[b] - position[a];
             let len = r.length();
-            if len == 0.0 {
-                continue; // no exposed thread (stored tether segments)
+            // A zero length is no exposed thread (stored tether segments).
+            let exposed = !len.eq_lanes(R::splat(0.0));
+            if !exposed.any() {
+                continue;
             }
             let t = r / len;
-            let u = 0.5 * (velocity[a] + velocity[b]) - self.wind;
+            let u = (velocity[a] + velocity[b]) * R::splat(0.5) - wind;
             let ut = t * u.dot(t);
             let un = u - ut;
-            let k = q * self.thread_diameter[links.class[l] as usize] * len;
-            let half = -0.5 * k * (cn * un.length() * un + ct * ut.length() * ut);
+            let k = R::splat(q * self.thread_diameter[links.class[l] as usize]) * len;
+            let half = (un * (cn * un.length()) + ut * (ct * ut.length())) * (R::splat(-0.5) * k);
+            let half = R::V3::select(exposed, half, R::V3::ZERO);
             force[a] += half;
             force[b] += half;
         }
         if self.sphere_drag_area > 0.0 {
-            let k = q * self.sphere_drag_area;
+            let k = R::splat(q * self.sphere_drag_area);
             for &i in &self.spheres {
-                let u = velocity[i] - self.wind;
-                force[i] -= k * u.length() * u;
+                let u = velocity[i] - wind;
+                force[i] -= u * (k * u.length());
             }
         }
     }

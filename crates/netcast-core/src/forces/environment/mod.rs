@@ -24,26 +24,27 @@ pub mod orbit;
 pub use ground::Ground;
 pub use orbit::Orbit;
 
+use crate::lane::Real;
 use crate::model::Model;
-use glam::DVec3;
 
 /// Surroundings that act on the net's nodes.
-pub trait Environment: Send + Sync {
+/// Generic over the lane type `R`: one flight (`f64`) or a batch, one flight per lane.
+pub trait Environment<R: Real = f64>: Send + Sync {
     /// Whether this environment exerts no force at all (lets the step skip it).
     fn is_inert(&self) -> bool;
     /// Adds the environment's force on every node to `force` (N), at time `time` (s)
-    /// and trial positions (m) and velocities (m/s). `force` has one entry per node
-    /// of `model`.
-    fn add_forces(&self, model: &Model, time: f64, position: &[DVec3], velocity: &[DVec3], force: &mut [DVec3]);
+    /// and trial positions (m) and velocities (m/s), with the nodes' masses `mass`
+    /// (kg, per lane). `force` has one entry per node of `model`.
+    fn add_forces(&self, model: &Model, mass: &[R], time: f64, position: &[R::V3], velocity: &[R::V3], force: &mut [R::V3]);
 }
 
 /// Free space: no gravity, no air.
 #[derive(Clone, Copy, Debug, Default)]
 pub struct Vacuum;
 
-impl Environment for Vacuum {
+impl<R: Real> Environment<R> for Vacuum {
     fn is_inert(&self) -> bool {
         true
     }
-    fn add_forces(&self, _: &Model, _: f64, _: &[DVec3], _: &[DVec3], _: &mut [DVec3]) {}
+    fn add_forces(&self, _: &Model, _: &[R], _: f64, _: &[R::V3], _: &[R::V3], _: &mut [R::V3]) {}
 }

@@ -24,7 +24,7 @@
 use super::Environment;
 use crate::model::Model;
 use crate::scenario::{EnvironmentConfig, LaunchAxis};
-use glam::DVec3;
+use crate::lane::{Real, Vec3};
 
 /// Clohessy-Wiltshire relative dynamics about a circular orbit.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -48,6 +48,11 @@ impl Orbit {
         Orbit::new(env.altitude, env.earth_radius, env.earth_mu, env.launch_axis)
     }
 
+    /// Whether the orbit exerts nothing (mean motion 0).
+    pub fn is_inert(&self) -> bool {
+        self.mean_motion == 0.0
+    }
+
     /// Orbital period 2 pi / n, s.
     pub fn period(&self) -> f64 {
         std::f64::consts::TAU / self.mean_motion
@@ -55,42 +60,46 @@ impl Orbit {
 
     /// A vector of netcast's frame in Hill components (X radial, Y along-track, Z cross-track).
     #[inline]
-    pub fn to_hill(&self, v: DVec3) -> DVec3 {
+    pub fn to_hill<R: Real>(&self, v: R::V3) -> R::V3 {
         match self.launch_axis {
-            LaunchAxis::AlongTrack => DVec3::new(v.y, v.z, v.x),
-            LaunchAxis::Radial => DVec3::new(v.z, v.x, v.y),
+            LaunchAxis::AlongTrack => R::V3::new(v.y(), v.z(), v.x()),
+            LaunchAxis::Radial => R::V3::new(v.z(), v.x(), v.y()),
             LaunchAxis::CrossTrack => v,
         }
     }
 
     /// A vector in Hill components, in netcast's frame (the inverse of [`Orbit::to_hill`]).
     #[inline]
-    pub fn from_hill(&self, h: DVec3) -> DVec3 {
+    pub fn from_hill<R: Real>(&self, h: R::V3) -> R::V3 {
         match self.launch_axis {
-            LaunchAxis::AlongTrack => DVec3::new(h.z, h.x, h.y),
-            LaunchAxis::Radial => DVec3::new(h.y, h.z, h.x),
+            LaunchAxis::AlongTrack => R::V3::new(h.z(), h.x(), h.y()),
+            LaunchAxis::Radial => R::V3::new(h.y(), h.z(), h.x()),
             LaunchAxis::CrossTrack => h,
         }
     }
 
     /// The CW acceleration at a Hill position (m) and velocity (m/s), m/s^2.
     #[inline]
-    pub fn hill_acceleration(&self, x: DVec3, v: DVec3) -> DVec3 {
+    pub fn hill_acceleration<R: Real>(&self, x: R::V3, v: R::V3) -> R::V3 {
         let n = self.mean_motion;
         let n2 = n * n;
-        DVec3::new(3.0 * n2 * x.x + 2.0 * n * v.y, -2.0 * n * v.x, -n2 * x.z)
+        R::V3::new(
+            R::splat(3.0 * n2) * x.x() + R::splat(2.0 * n) * v.y(),
+            R::splat(-2.0 * n) * v.x(),
+            R::splat(-n2) * x.z(),
+        )
     }
 }
 
-impl Environment for Orbit {
+impl<R: Real> Environment<R> for Orbit {
     fn is_inert(&self) -> bool {
-        self.mean_motion == 0.0
+        Orbit::is_inert(self)
     }
 
-    fn add_forces(&self, model: &Model, _time: f64, position: &[DVec3], velocity: &[DVec3], force: &mut [DVec3]) {
+    fn add_forces(&self, _: &Model, mass: &[R], _time: f64, position: &[R::V3], velocity: &[R::V3], force: &mut [R::V3]) {
         for i in 0..force.len() {
-            let a = self.hill_acceleration(self.to_hill(position[i]), self.to_hill(velocity[i]));
-            force[i] += self.from_hill(a) * model.mass[i];
+            let a = self.hill_acceleration::<R>(self.to_hill::<R>(position[i]), self.to_hill::<R>(velocity[i]));
+            force[i] += self.from_hill::<R>(a) * mass[i];
         }
     }
 }
