@@ -15,6 +15,7 @@
 //! one-thread pool right after the pool's own run, in every round, and reports the
 //! median of the per-round ratios: the two are measured in the same minutes.
 
+use netcast_core::batch::{self, Lanes};
 use netcast_core::{Scenario, Simulation};
 use serde::Serialize;
 use std::alloc::{GlobalAlloc, Layout, System};
@@ -102,6 +103,27 @@ pub struct SizeResult {
     pub speedup_vs_one_thread: Option<f64>,
 }
 
+/// An ensemble of reference flights, batched against alone.
+#[derive(Debug, Serialize)]
+pub struct EnsembleResult {
+    /// Lanes per batch.
+    pub lanes: usize,
+    /// Flights flown.
+    pub flights: usize,
+    /// Simulated duration of each flight, s.
+    pub flight_duration_s: f64,
+    /// Worker threads of the pool.
+    pub threads: usize,
+    /// Flights per second of wall time, batched (median over the rounds).
+    pub flights_per_s: f64,
+    /// Flights per second of the same flights with `--lanes 1`, same threads, same rounds.
+    pub solo_flights_per_s: f64,
+    /// Median over the rounds of the batched against the solo rate, paired in each round.
+    pub batch_speedup: f64,
+    /// Wall time per segment-step per flight, batched, ns (median).
+    pub ns_per_segment_step_per_flight: f64,
+}
+
 /// The whole benchmark.
 #[derive(Debug, Serialize)]
 pub struct BenchResult {
@@ -116,6 +138,8 @@ pub struct BenchResult {
     pub rounds: usize,
     /// One entry per size.
     pub sizes: Vec<SizeResult>,
+    /// The ensemble measurement (null with `--no-ensemble`).
+    pub ensemble: Option<EnsembleResult>,
 }
 
 /// Times one size: warm-up steps, then steps until `seconds` of wall time pass.
@@ -159,13 +183,37 @@ pub fn measure_size(n: usize, seconds: f64) -> Result<SizeResult, netcast_core::
     })
 }
 
-/// Wall time of the four paper cases, 5 s each, run in parallel on the pool.
-pub fn paper_comparison_wall() -> Result<f64, netcast_core::SimError> {
-    use rayon::prelude::*;
-    let cases = Scenario::default().paper_cases();
+/// Wall time of the four paper cases, 5 s each, flown by the batch engine on the pool.
+pub fn paper_comparison_wall(lanes: Lanes) -> Result<f64, netcast_core::SimError> {
+    let cases: Vec<Scenario> = Scenario::default().paper_cases().into_iter().map(|(_, s)| s).collect();
     let start = Instant::now();
-    cases.par_iter().map(|(_, s)| Simulation::new(s)?.run().map(|_| ())).collect::<Result<Vec<()>, _>>()?;
+    for r in batch::fly(&cases, lanes, &|| ()) {
+        r?;
+    }
     Ok(start.elapsed().as_secs_f64())
+}
+
+/// The flights of the ensemble measurement: the reference, its pilots' speeds
+/// apart by 1e-4 m/s (flights that differ, as an ensemble's do).
+fn ensemble_flights(flights: usize, duration: f64) -> Vec<Scenario> {
+    (0..flights)
+        .map(|i| {
+            let mut s = Scenario::default();
+            s.duration = duration;
+            s.pilots.speed[i % 4] += 1e-4 * (i / 4 + 1) as f64;
+            s
+        })
+        .collect()
+}
+
+/// Flights per second of `flights` flown at `lanes`, and the wall time, s.
+fn flights_per_s(flights: &[Scenario], lanes: Lanes) -> Result<(f64, f64), netcast_core::SimError> {
+    let start = Instant::now();
+    for r in batch::fly(flights, lanes, &|| ()) {
+        r?;
+    }
+    let wall = start.elapsed().as_secs_f64();
+    Ok((flights.len() as f64 / wall, wall))
 }
 
 /// What to measure.
@@ -181,6 +229,12 @@ pub struct Options {
     pub rounds: usize,
     /// Whether to time each size on one thread too.
     pub against_one_thread: bool,
+    /// Lane width of the batched measurements.
+    pub lanes: Lanes,
+    /// Flights of the ensemble measurement (0: none).
+    pub ensemble_flights: usize,
+    /// Simulated duration of each ensemble flight, s.
+    pub ensemble_duration: f64,
 }
 
 /// The median of a non-empty list.
@@ -205,7 +259,23 @@ pub fn run(o: &Options) -> Result<BenchResult, netcast_core::SimError> {
     let mut rounds: Vec<Vec<SizeResult>> = (0..o.sizes.len()).map(|_| Vec::new()).collect();
     let mut ratios: Vec<Vec<f64>> = vec![Vec::new(); o.sizes.len()];
     let mut walls = Vec::new();
+    let flights = ensemble_flights(o.ensemble_flights, o.ensemble_duration);
+    let (mut batched, mut solo, mut paired, mut per_seg) = (Vec::new(), Vec::new(), Vec::new(), Vec::new());
+    let segment_steps = if flights.is_empty() {
+        0.0
+    } else {
+        let sim = Simulation::new(&flights[0])?;
+        sim.total_steps() as f64 * sim.model().links.len() as f64
+    };
     for _ in 0..o.rounds.max(1) {
+        if !flights.is_empty() {
+            let (b, wall) = flights_per_s(&flights, o.lanes)?;
+            let (s1, _) = flights_per_s(&flights, Lanes::Fixed(1))?;
+            batched.push(b);
+            solo.push(s1);
+            paired.push(b / s1);
+            per_seg.push(wall * rayon::current_num_threads() as f64 / (segment_steps * flights.len() as f64) * 1e9);
+        }
         for (k, &n) in o.sizes.iter().enumerate() {
             let r = measure_size(n, o.seconds)?;
             if let Some(pool) = &one_thread {
@@ -215,7 +285,7 @@ pub fn run(o: &Options) -> Result<BenchResult, netcast_core::SimError> {
             rounds[k].push(r);
         }
         if o.paper {
-            walls.push(paper_comparison_wall()?);
+            walls.push(paper_comparison_wall(o.lanes)?);
         }
     }
     let sizes = rounds
@@ -247,6 +317,16 @@ pub fn run(o: &Options) -> Result<BenchResult, netcast_core::SimError> {
         paper_comparison_wall_s_rounds: walls,
         rounds: o.rounds.max(1),
         sizes,
+        ensemble: (!flights.is_empty()).then(|| EnsembleResult {
+            lanes: o.lanes.width(),
+            flights: flights.len(),
+            flight_duration_s: o.ensemble_duration,
+            threads: rayon::current_num_threads(),
+            flights_per_s: median(&batched),
+            solo_flights_per_s: median(&solo),
+            batch_speedup: median(&paired),
+            ns_per_segment_step_per_flight: median(&per_seg),
+        }),
     })
 }
 
@@ -280,6 +360,12 @@ pub fn table(r: &BenchResult) -> String {
             Some(x) => format!("  {x:>11.2}\n"),
             None => "\n".to_string(),
         };
+    }
+    if let Some(e) = &r.ensemble {
+        out += &format!(
+            "ensemble: {} flights of {} s at {} lanes on {} threads: {:.2} flights/s, alone {:.2} flights/s, batched {:.2}x; {:.2} ns per segment-step per flight (core time)\n",
+            e.flights, e.flight_duration_s, e.lanes, e.threads, e.flights_per_s, e.solo_flights_per_s, e.batch_speedup, e.ns_per_segment_step_per_flight
+        );
     }
     if r.paper_comparison_wall_s.is_finite() {
         out += &format!("paper comparison (4 cases x 5 s, in parallel): {:.2} s wall\n", r.paper_comparison_wall_s);

@@ -92,6 +92,9 @@ struct StudyOptions {
     /// Write no figures.
     #[arg(long)]
     no_figures: bool,
+    /// Flights per SIMD batch: auto, 1, 2, 4 or 8 (the results are the same bits at every width).
+    #[arg(long, value_name = "L", default_value = "auto", value_parser = netcast_core::batch::Lanes::parse)]
+    lanes: netcast_core::batch::Lanes,
 }
 
 #[derive(Args)]
@@ -125,6 +128,23 @@ struct BenchArgs {
     /// Also time each size on one thread in every round, and report the median ratio.
     #[arg(long)]
     against_one_thread: bool,
+    /// Lane width of the batched measurements: auto, 1, 2, 4 or 8.
+    #[arg(long, value_name = "L", default_value = "auto", value_parser = netcast_core::batch::Lanes::parse)]
+    lanes: netcast_core::batch::Lanes,
+    /// Reference flights of the ensemble measurement, batched and alone (0: none).
+    #[arg(long, value_name = "K", default_value_t = 16)]
+    ensemble_flights: usize,
+    /// Simulated duration of each ensemble flight, s.
+    #[arg(long, value_name = "S", default_value_t = 1.0, value_parser = positive_seconds)]
+    ensemble_duration: f64,
+}
+
+/// A finite duration in (0, 10000] s.
+fn positive_seconds(s: &str) -> Result<f64, String> {
+    match s.parse::<f64>() {
+        Ok(x) if x.is_finite() && x > 0.0 && x <= 1e4 => Ok(x),
+        _ => Err(format!("a duration in (0, 10000] s, not `{s}`")),
+    }
 }
 
 #[derive(Args)]
@@ -254,6 +274,7 @@ fn run_command(cli: Cli) -> Result<(), Error> {
         quiet,
         no_figures: s.no_figures,
         shard: None,
+        lanes: s.lanes,
     };
     match cli.command {
         Command::Sweep(SweepArgs { merge: Some(SweepCommand::Merge { dirs, out, study: s }), .. }) => {
@@ -336,6 +357,9 @@ fn run_command(cli: Cli) -> Result<(), Error> {
                 paper: !a.no_paper,
                 rounds: a.rounds as usize,
                 against_one_thread: a.against_one_thread,
+                lanes: a.lanes,
+                ensemble_flights: a.ensemble_flights,
+                ensemble_duration: a.ensemble_duration,
             };
             let result = bench::run(&options).map_err(|e| Error::Simulation { case: "bench".into(), source: e })?;
             if a.json {

@@ -3,9 +3,9 @@
 //! [`fly`] takes any list of scenarios and returns one result per scenario, in
 //! order. A planner groups the flights that share a topology and a step
 //! ([`batch_key`]) into batches of `L` lanes, one flight per lane of an
-//! [`F64x<L>`], and flies each batch with the one generic [`Simulation`]; a flight
-//! that fits no full batch flies alone (`f64`). The batches run in parallel on
-//! rayon's pool.
+//! [`F64x<L>`], and flies each batch with the one generic [`Simulation`]; what is
+//! left of a group goes in narrower batches, and a flight that fits no batch flies
+//! alone (`f64`). The batches run in parallel on rayon's pool.
 //!
 //! A flight that fails (an invalid scenario, a non-finite state, a broken energy
 //! budget) gets its own error; the other lanes of its batch go on. The results do
@@ -118,10 +118,14 @@ pub fn fly(scenarios: &[Scenario], lanes: Lanes, on_done: &(dyn Fn() + Sync)) ->
             _ => jobs.push(vec![i]),
         }
     }
+    // Each group in batches of the width, its remainder in the narrower widths.
     for (_, g) in groups {
-        let mut chunks = g.chunks_exact(width);
-        jobs.extend(chunks.by_ref().map(<[usize]>::to_vec));
-        jobs.extend(chunks.remainder().iter().map(|&i| vec![i]));
+        let mut rest = &g[..];
+        for w in Lanes::ALLOWED.iter().rev().filter(|&&w| w <= width) {
+            let mut chunks = rest.chunks_exact(*w);
+            jobs.extend(chunks.by_ref().map(<[usize]>::to_vec));
+            rest = chunks.remainder();
+        }
     }
     let flown: Vec<Vec<(usize, Result<RunOutput, SimError>)>> = jobs
         .par_iter()

@@ -643,8 +643,11 @@ impl Model {
 /// the step, is the [`Model`]'s and shared. A flight alone has one lane.
 #[derive(Clone, Debug)]
 pub struct LaneParams<R: Real = f64> {
-    /// Lumped mass of each node, kg.
-    pub mass: Vec<R>,
+    /// Index of the first pilot mass (they are consecutive).
+    pub first_pilot: usize,
+    /// The lumped mass of each pilot node, kg (empty for a free-form model, whose
+    /// masses are all the model's).
+    pub pilot_mass: Vec<R>,
     /// The launched nodes with their launch velocity, m/s (as [`Model::launch_velocity`]).
     pub launch_velocity: Vec<(u32, R::V3)>,
     /// Firing delay of each pilot mass in each lane, s.
@@ -671,7 +674,12 @@ impl<R: Real> LaneParams<R> {
             (0..n).map(|i| R::from_fn(|k| f(models[k], i))).collect()
         };
         LaneParams {
-            mass: per_node(&|m, i| m.mass[i], m0.node_count),
+            first_pilot: m0.pilots[0],
+            pilot_mass: if m0.nodes_per_edge == 0 {
+                Vec::new()
+            } else {
+                m0.pilots.iter().map(|&p| R::from_fn(|k| models[k].mass[p])).collect()
+            },
             launch_velocity: m0
                 .launch_velocity
                 .iter()
@@ -690,6 +698,16 @@ impl<R: Real> LaneParams<R> {
     /// The one lane of a flight alone.
     pub fn of(model: &Model) -> LaneParams<R> {
         LaneParams::gather(&[model])
+    }
+
+    /// Lumped mass of node `i` of `model`, kg: a pilot's per lane, every other
+    /// node's the model's (shared, so a batch keeps one copy of the masses).
+    #[inline(always)]
+    pub fn mass(&self, model: &Model, i: usize) -> R {
+        match self.pilot_mass.get(i.wrapping_sub(self.first_pilot)) {
+            Some(&m) => m,
+            None => R::splat(model.mass[i]),
+        }
     }
 
     /// Belt `b`'s force and lengths.

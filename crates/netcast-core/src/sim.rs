@@ -400,7 +400,7 @@ impl<R: Real> Simulation<R> {
         // The launch energy of every pilot mass, whenever it fires.
         let mut initial_energy = R::splat(0.0);
         for &(i, v) in &lanes.launch_velocity {
-            initial_energy += R::splat(0.5) * lanes.mass[i as usize] * v.length_squared();
+            initial_energy += R::splat(0.5) * lanes.mass(&model, i as usize) * v.length_squared();
         }
         let launched_energy = kinetic_energy(&state);
         let ad = model.design_area;
@@ -438,7 +438,7 @@ impl<R: Real> Simulation<R> {
             failed: vec![None; n],
         };
         sim.previous_velocity = sim.state.velocity.clone();
-        let com = centre_of_mass::<R>(&sim.model, &sim.lanes.mass, &sim.state.position, &sim.state.velocity);
+        let com = centre_of_mass::<R>(&sim.model, &sim.lanes, &sim.state.position, &sim.state.velocity);
         for k in 0..n {
             let tensions = sim.class_tensions(k);
             sim.row_tension[k] = tensions;
@@ -490,7 +490,13 @@ impl<R: Real> Simulation<R> {
 
     fn class_tensions(&self, k: usize) -> ClassTensions {
         let m = self.current.max_tension;
-        ClassTensions { mesh: m[0].lane(k), edge: m[1].lane(k), diagonal: m[2].lane(k), riser: m[3].lane(k), tether: m[4].lane(k) }
+        ClassTensions {
+            mesh: m[0].lane(k),
+            edge: m[1].lane(k),
+            diagonal: m[2].lane(k),
+            riser: m[3].lane(k),
+            tether: m[4].lane(k),
+        }
     }
 
     /// Advances one step: integrate, account the energy, commit the history, pay
@@ -535,7 +541,7 @@ impl<R: Real> Simulation<R> {
         }
         // One pass over the nodes: the damping work, the centre of mass of the net
         // (for the effective distance), and the velocities kept for the next step.
-        let (model, position, mass) = (&self.model, &self.state.position, &self.lanes.mass);
+        let (model, position, lanes) = (&self.model, &self.state.position, &self.lanes);
         let n_net = model.net_node_count;
         let (damping, (net_mass, moment)) = crate::parallel::reduce_node_blocks_mut(
             model,
@@ -546,13 +552,14 @@ impl<R: Real> Simulation<R> {
                 let (mut d, mut m, mut p) = (R::splat(0.0), R::splat(0.0), R::V3::ZERO);
                 let split = n_net.clamp(r.start, r.end) - r.start;
                 let (d0, d1, v1) = (&old.damping_force[r.clone()], &new.damping_force[r.clone()], &v1[r.clone()]);
-                let (mass, x) = (&mass[r.clone()], &position[r]);
+                let (first, x) = (r.start, &position[r]);
                 for (i, v0) in v0.iter_mut().enumerate() {
                     d -= qr * (d0[i] + d1[i]).dot(*v0 + v1[i]);
                     *v0 = v1[i];
                     if i < split {
-                        m += mass[i];
-                        p += x[i] * mass[i];
+                        let mass = lanes.mass(model, first + i);
+                        m += mass;
+                        p += x[i] * mass;
                     }
                 }
                 (d, (m, p))
@@ -598,7 +605,7 @@ impl<R: Real> Simulation<R> {
                         break;
                     }
                     let n = t.nodes[r + 1] as usize;
-                    self.state.inverse_mass[n].set_lane(k, 1.0 / self.lanes.mass[n].lane(k));
+                    self.state.inverse_mass[n].set_lane(k, 1.0 / self.lanes.mass(&self.model, n).lane(k));
                     self.state.payout[k].released += 1;
                     *released = true;
                 }
@@ -613,7 +620,7 @@ impl<R: Real> Simulation<R> {
                         .iter()
                         .find(|(i, _)| *i as usize == node)
                         .map_or(DVec3::ZERO, |(_, v)| v.lane(k));
-                    let m = self.lanes.mass[node].lane(k);
+                    let m = self.lanes.mass(&self.model, node).lane(k);
                     self.state.velocity[node].set_lane(k, v);
                     self.previous_velocity[node].set_lane(k, v);
                     self.state.inverse_mass[node].set_lane(k, 1.0 / m);
@@ -759,7 +766,7 @@ impl<R: Real> Simulation<R> {
     /// tension maxima.
     fn record_rows(&mut self) {
         let energies = self.energies();
-        let com = centre_of_mass::<R>(&self.model, &self.lanes.mass, &self.state.position, &self.state.velocity);
+        let com = centre_of_mass::<R>(&self.model, &self.lanes, &self.state.position, &self.state.velocity);
         for (k, energy) in energies.into_iter().enumerate() {
             if self.failed[k].is_some() {
                 continue;
@@ -809,7 +816,8 @@ impl<R: Real> Simulation<R> {
         self.max_closure[k] = self.max_closure[k].max(energy.closure_rel.abs());
         let (belts_torn, belts_broken) = self.belt_counts(k);
         let area = self.current.spread_area.lane(k);
-        let net_nodes: Vec<DVec3> = self.state.position[..self.model.sheet_node_count()].iter().map(|p| p.lane(k)).collect();
+        let net_nodes: Vec<DVec3> =
+            self.state.position[..self.model.sheet_node_count()].iter().map(|p| p.lane(k)).collect();
         Ok(Row {
             t_s: self.state.time,
             spread_area_m2: area,
@@ -878,7 +886,7 @@ impl<R: Real> Simulation<R> {
         let first = spells.first();
         let (peak_time_s, peak_area_m2) = tracker.first_peak.unwrap_or((0.0, 0.0));
         let (belts_torn, belts_broken) = self.belt_counts(k);
-        let com = centre_of_mass::<R>(&self.model, &self.lanes.mass, &self.state.position, &self.state.velocity);
+        let com = centre_of_mass::<R>(&self.model, &self.lanes, &self.state.position, &self.state.velocity);
         Summary {
             peak_area_m2,
             peak_time_s,

@@ -41,7 +41,7 @@ impl<R: Real> State<R> {
     /// rest.
     pub fn initial(model: &Model, lanes: &LaneParams<R>) -> State<R> {
         let one = R::splat(1.0);
-        let mut inverse_mass: Vec<R> = lanes.mass.iter().map(|&m| one / m).collect();
+        let mut inverse_mass: Vec<R> = (0..model.node_count).map(|i| one / lanes.mass(model, i)).collect();
         if let Some(t) = &model.tether {
             for &n in &t.nodes[1..] {
                 inverse_mass[n as usize] = R::splat(0.0);

@@ -132,7 +132,7 @@ fn segment_drag_matches_the_law() {
     let d = threads.mesh.diameter;
     let drag = |v: [DVec3; 2], env: &Ground| {
         let mut f = vec![DVec3::ZERO; 2];
-        env.add_forces(&model, &model.mass, 0.0, &model.initial_position, &v, &mut f);
+        env.add_forces(&model, &LaneParams::<f64>::of(&model), 0.0, &model.initial_position, &v, &mut f);
         f
     };
     // Broadside at 3 m/s along +y (the ends at 2 and 4 m/s: the mean counts).
@@ -158,7 +158,14 @@ fn segment_drag_matches_the_law() {
     links.push(0, 1, 0.5, &threads.tether, ThreadClass::Tether);
     let stored = Model::from_parts(vec![1.0, 1.0], vec![DVec3::ZERO; 2], vec![DVec3::ZERO; 2], links);
     let mut f = vec![DVec3::ZERO; 2];
-    windy.add_forces(&stored, &stored.mass, 0.0, &stored.initial_position, &[DVec3::ZERO; 2], &mut f);
+    windy.add_forces(
+        &stored,
+        &LaneParams::<f64>::of(&stored),
+        0.0,
+        &stored.initial_position,
+        &[DVec3::ZERO; 2],
+        &mut f,
+    );
     assert_eq!(f, vec![DVec3::ZERO; 2]);
 }
 

@@ -16,12 +16,11 @@ use crate::error::{Error, Result};
 use crate::figures;
 use crate::plan::{apply, LoadedPlan, RunSpec};
 use crate::record::{clean_temporaries, fingerprint, fnv1a, inputs, write_atomic, RunRecord, Status};
-use netcast_core::{Scenario, Simulation};
-use rayon::prelude::*;
+use netcast_core::batch::{self, Lanes};
+use netcast_core::{RunOutput, Scenario};
 use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
-use std::sync::atomic::{AtomicUsize, Ordering};
 use std::time::Instant;
 
 /// One slice of a sweep: runs `i` with `i % count == number - 1`, so that slices of
@@ -75,6 +74,9 @@ pub struct Options {
     pub quiet: bool,
     /// Skip the figures.
     pub no_figures: bool,
+    /// Flights per SIMD batch ([`netcast_core::batch`]); the results are the same
+    /// bits at every width.
+    pub lanes: Lanes,
 }
 
 /// What an output folder holds: written as `study.json`.
@@ -131,9 +133,18 @@ pub struct SweepOutcome {
     pub complete: bool,
 }
 
-/// Runs one run (never panics, never fails: the outcome is in the record).
-pub fn run_one(base: &Scenario, spec: &RunSpec, fingerprint: String) -> RunRecord {
-    let start = Instant::now();
+/// The scenario of one run: the base with the run's overrides and assignments,
+/// validated; or why it is refused.
+fn scenario_of(base: &Scenario, spec: &RunSpec) -> std::result::Result<Scenario, String> {
+    let mut s = base.clone();
+    apply(&mut s, &spec.overrides)
+        .and_then(|_| apply(&mut s, &spec.assignments))
+        .and_then(|_| s.validate().map_err(|e| e.to_string()))?;
+    Ok(s)
+}
+
+/// The record of one run from its outcome.
+fn record_of(spec: &RunSpec, fingerprint: String, outcome: Outcome, wall_s: f64) -> RunRecord {
     let mut record = RunRecord {
         index: spec.index,
         fingerprint,
@@ -141,43 +152,70 @@ pub fn run_one(base: &Scenario, spec: &RunSpec, fingerprint: String) -> RunRecor
         status: Status::Ok,
         error: None,
         summary: None,
-        wall_s: 0.0,
+        wall_s,
     };
-    let mut s = base.clone();
-    let prepared = apply(&mut s, &spec.overrides)
-        .and_then(|_| apply(&mut s, &spec.assignments))
-        .and_then(|_| s.validate().map_err(|e| e.to_string()));
-    match prepared {
-        Err(e) => {
+    match outcome {
+        Outcome::Flown(out) => record.summary = Some(serde_json::to_value(&out.summary).expect("a summary serialises")),
+        Outcome::Invalid(e) => {
             record.status = Status::Invalid;
             record.error = Some(e);
         }
-        Ok(()) => {
-            let run = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| Simulation::new(&s)?.run()));
-            match run {
-                Ok(Ok(out)) => record.summary = Some(serde_json::to_value(&out.summary).expect("a summary serialises")),
-                Ok(Err(e)) => {
-                    record.status = Status::Failed;
-                    record.error = Some(e.to_string());
-                }
-                Err(p) => {
-                    let msg = p
-                        .downcast_ref::<String>()
-                        .cloned()
-                        .or_else(|| p.downcast_ref::<&str>().map(|s| s.to_string()))
-                        .unwrap_or_else(|| "unknown panic".into());
-                    record.status = Status::Failed;
-                    record.error = Some(format!("panic: {msg}"));
-                }
-            }
+        Outcome::Failed(e) => {
+            record.status = Status::Failed;
+            record.error = Some(e);
         }
     }
-    record.wall_s = start.elapsed().as_secs_f64();
     record
 }
 
-/// Runs the specs that `runs` does not hold yet, in parallel, storing each record
-/// as it ends; returns every spec's record in spec order, and how many were reused.
+/// How one run ended.
+enum Outcome {
+    Flown(Box<RunOutput>),
+    Invalid(String),
+    Failed(String),
+}
+
+/// Runs one run alone (never panics, never fails: the outcome is in the record).
+pub fn run_one(base: &Scenario, spec: &RunSpec, fingerprint: String) -> RunRecord {
+    let start = Instant::now();
+    let outcome = match scenario_of(base, spec) {
+        Err(e) => Outcome::Invalid(e),
+        Ok(s) => fly_chunk(&[s], Lanes::Fixed(1)).pop().expect("one flight"),
+    };
+    record_of(spec, fingerprint, outcome, start.elapsed().as_secs_f64())
+}
+
+/// Flies valid scenarios through the batch engine; a panic fails the whole chunk
+/// with its message instead of ending the study.
+fn fly_chunk(scenarios: &[Scenario], lanes: Lanes) -> Vec<Outcome> {
+    let run = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| batch::fly(scenarios, lanes, &|| ())));
+    match run {
+        Ok(results) => results
+            .into_iter()
+            .map(|r| match r {
+                Ok(out) => Outcome::Flown(Box::new(out)),
+                Err(e) => Outcome::Failed(e.to_string()),
+            })
+            .collect(),
+        Err(p) => {
+            let msg = p
+                .downcast_ref::<String>()
+                .cloned()
+                .or_else(|| p.downcast_ref::<&str>().map(|s| s.to_string()))
+                .unwrap_or_else(|| "unknown panic".into());
+            scenarios.iter().map(|_| Outcome::Failed(format!("panic: {msg}"))).collect()
+        }
+    }
+}
+
+/// Flights flown together between two stores of the finished records: enough
+/// for full batches on every thread, few enough that an interrupted study loses
+/// little.
+const CHUNK_FLIGHTS_PER_THREAD: usize = 16;
+
+/// Runs the specs that `runs` does not hold yet, through the batch engine,
+/// storing the records of each chunk as it ends; returns every spec's record in
+/// spec order, and how many were reused.
 pub(crate) fn execute(
     base: &Scenario,
     specs: &[RunSpec],
@@ -209,38 +247,41 @@ pub(crate) fn execute(
     if let Some(limit) = opts.limit {
         pending.truncate(limit);
     }
-    let done = AtomicUsize::new(done_before + reused);
+    let mut done = done_before + reused;
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(opts.threads.unwrap_or(0))
         .build()
         .map_err(|e| Error::Mismatch(format!("cannot start the worker threads: {e}")))?;
-    let fresh: Vec<Result<(usize, RunRecord)>> = pool.install(|| {
-        pending
-            .par_iter()
-            .with_max_len(1)
-            .map(|&k| {
-                let rec = run_one(base, &specs[k], fingerprints[k].clone());
-                rec.store(runs)?;
-                let n = done.fetch_add(1, Ordering::SeqCst) + 1;
-                if !opts.quiet {
-                    let cells: Vec<String> = rec.inputs.iter().map(|(key, v)| format!("{key}={v}")).collect();
-                    let err = rec.error.as_deref().map(|e| format!(": {e}")).unwrap_or_default();
-                    eprintln!(
-                        "[{n}/{total_label}] run {} {} in {:.2} s  {}{err}",
-                        rec.index,
-                        rec.status.word(),
-                        rec.wall_s,
-                        cells.join(" ")
-                    );
-                }
-                Ok((k, rec))
-            })
-            .collect()
-    });
-    let ran = fresh.len();
-    for r in fresh {
-        let (k, rec) = r?;
-        out[k] = Some(rec);
+    let chunk = CHUNK_FLIGHTS_PER_THREAD * pool.current_num_threads().max(1);
+    let ran = pending.len();
+    for ks in pending.chunks(chunk) {
+        let start = Instant::now();
+        let prepared: Vec<std::result::Result<Scenario, String>> =
+            ks.iter().map(|&k| scenario_of(base, &specs[k])).collect();
+        let valid: Vec<Scenario> = prepared.iter().filter_map(|p| p.as_ref().ok().cloned()).collect();
+        let mut flown = pool.install(|| fly_chunk(&valid, opts.lanes)).into_iter();
+        let wall = start.elapsed().as_secs_f64() / ks.len() as f64;
+        for (&k, p) in ks.iter().zip(prepared) {
+            let outcome = match p {
+                Err(e) => Outcome::Invalid(e),
+                Ok(_) => flown.next().expect("one outcome per valid run"),
+            };
+            let rec = record_of(&specs[k], fingerprints[k].clone(), outcome, wall);
+            rec.store(runs)?;
+            done += 1;
+            if !opts.quiet {
+                let cells: Vec<String> = rec.inputs.iter().map(|(key, v)| format!("{key}={v}")).collect();
+                let err = rec.error.as_deref().map(|e| format!(": {e}")).unwrap_or_default();
+                eprintln!(
+                    "[{done}/{total_label}] run {} {} ({:.2} s a flight)  {}{err}",
+                    rec.index,
+                    rec.status.word(),
+                    rec.wall_s,
+                    cells.join(" ")
+                );
+            }
+            out[k] = Some(rec);
+        }
     }
     Ok((out, reused, ran))
 }

@@ -173,6 +173,10 @@ fn max_tensions<R: Real>(a: [R; 5], b: [R; 5]) -> [R; 5] {
     std::array::from_fn(|c| a[c].max(b[c]))
 }
 
+/// One block's part of a force pass: its index, and its nodes' forces and damping
+/// forces and its links' tensions.
+type BlockTask<'a, R> = (usize, &'a mut [<R as Real>::V3], &'a mut [<R as Real>::V3], &'a mut [R]);
+
 /// The model with its control and environment laws: everything a force
 /// evaluation needs besides the state.
 pub struct ForceModel<'a, R: Real = f64> {
@@ -189,7 +193,14 @@ impl<R: Real> ForceModel<'_, R> {
     /// with the committed history of `state` (belt maxima, payout), into `out`.
     /// This is the one force path: every integrator and the run loop call it, or
     /// its two halves [`ForceModel::block_links`] and [`ForceModel::finish`].
-    pub fn evaluate(&self, state: &State<R>, time: f64, position: &[R::V3], velocity: &[R::V3], out: &mut Evaluation<R>) {
+    pub fn evaluate(
+        &self,
+        state: &State<R>,
+        time: f64,
+        position: &[R::V3],
+        velocity: &[R::V3],
+        out: &mut Evaluation<R>,
+    ) {
         let sched = &self.model.schedule;
         // The blocks: each owns its nodes' forces and its links' tensions.
         let mut tasks = Vec::with_capacity(sched.node_ranges.len());
@@ -204,7 +215,7 @@ impl<R: Real> ForceModel<'_, R> {
                 tasks.push((k, f, d, t));
             }
         }
-        let block = |(k, f, d, t): (usize, &mut [R::V3], &mut [R::V3], &mut [R])| {
+        let block = |(k, f, d, t): BlockTask<'_, R>| {
             let (n0, n1) = sched.node_ranges[k];
             let r = n0 as usize..n1 as usize;
             self.block_links(k, &position[r.clone()], &velocity[r], f, d, t)
@@ -304,7 +315,8 @@ impl<R: Real> ForceModel<'_, R> {
             out.brake[k] = None;
             if let Some((m, n)) = state.payout_nodes(model, k) {
                 let fraction = out.spread_area.lane(k) / model.design_area;
-                let fb = lanes.brake[k].force_on(position[m].lane(k) - position[n].lane(k), velocity[m].lane(k), fraction);
+                let fb =
+                    lanes.brake[k].force_on(position[m].lane(k) - position[n].lane(k), velocity[m].lane(k), fraction);
                 if fb != DVec3::ZERO {
                     let mut f = out.force[m];
                     f.set_lane(k, f.lane(k) + fb);
@@ -318,7 +330,7 @@ impl<R: Real> ForceModel<'_, R> {
         } else {
             out.environment_force.clear();
             out.environment_force.resize(model.node_count, R::V3::ZERO);
-            environment.add_forces(model, &lanes.mass, time, position, velocity, &mut out.environment_force);
+            environment.add_forces(model, lanes, time, position, velocity, &mut out.environment_force);
             for (f, fe) in out.force.iter_mut().zip(&out.environment_force) {
                 *f += *fe;
             }

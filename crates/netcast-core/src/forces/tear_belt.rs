@@ -29,8 +29,8 @@
 //! branch is gone, so the `f l1 / 2` stored at the first tear is lost as well.
 //! Both laws break for good once `e_max >= l3`.
 
-pub use crate::scenario::BeltLaw;
 use crate::lane::Real;
+pub use crate::scenario::BeltLaw;
 
 /// The lengths and force of one belt (per lane).
 #[derive(Clone, Copy, Debug, PartialEq)]

@@ -48,13 +48,26 @@ pub struct SegmentTension<R: Real = f64> {
 /// assert_eq!(s.tension, 0.0);
 /// ```
 #[inline(always)]
-pub fn segment_tension<R: Real>(ra: R::V3, rb: R::V3, va: R::V3, vb: R::V3, l0: f64, k: f64, c: f64) -> SegmentTension<R> {
+pub fn segment_tension<R: Real>(
+    ra: R::V3,
+    rb: R::V3,
+    va: R::V3,
+    vb: R::V3,
+    l0: f64,
+    k: f64,
+    c: f64,
+) -> SegmentTension<R> {
     let d = rb - ra;
     let l2 = d.length_squared();
     let l = l2.sqrt();
     let taut = l2.gt(R::splat(l0 * l0));
     if !taut.any() {
-        return SegmentTension { direction: R::V3::ZERO, tension: R::splat(0.0), length: l, damping_tension: R::splat(0.0) };
+        return SegmentTension {
+            direction: R::V3::ZERO,
+            tension: R::splat(0.0),
+            length: l,
+            damping_tension: R::splat(0.0),
+        };
     }
     // Slack lanes divide by a length that may be zero: their values are replaced below.
     let e = d / l;

@@ -35,6 +35,9 @@ impl<R: Real> Default for RungeKutta4<R> {
 }
 
 impl<R: Real> TimeStepper<R> for RungeKutta4<R> {
+    // Each stage reads and writes six node arrays at once: one index reads clearer
+    // than a zip of six.
+    #[allow(clippy::needless_range_loop)]
     fn step(&mut self, forces: &ForceModel<'_, R>, state: &mut State<R>, dt: f64, evaluation: &mut Evaluation<R>) {
         let n = state.position.len();
         for b in [&mut self.x0, &mut self.v0, &mut self.sum_x, &mut self.sum_v, &mut self.x, &mut self.v] {

@@ -6,7 +6,7 @@ pub mod energy;
 pub mod working;
 
 use crate::lane::{Real, Vec3};
-use crate::model::Model;
+use crate::model::{LaneParams, Model};
 use glam::DVec3;
 
 /// Centre of mass of the net (mesh nodes, centre node and pilot masses; not the
@@ -31,15 +31,21 @@ impl<V> CentreOfMass<V> {
 }
 
 /// Mass-weighted mean position and velocity of the net nodes and pilot masses,
-/// with the nodes' masses `mass` (kg, per lane).
-pub fn centre_of_mass<R: Real>(model: &Model, mass: &[R], position: &[R::V3], velocity: &[R::V3]) -> CentreOfMass<R::V3> {
+/// with the lanes' masses.
+pub fn centre_of_mass<R: Real>(
+    model: &Model,
+    lanes: &LaneParams<R>,
+    position: &[R::V3],
+    velocity: &[R::V3],
+) -> CentreOfMass<R::V3> {
     let n = model.net_node_count;
     let (m, p, v) = crate::parallel::reduce_node_blocks(
         model,
         |r| {
             let r = r.start.min(n)..r.end.min(n);
             let (mut m, mut p, mut v) = (R::splat(0.0), R::V3::ZERO, R::V3::ZERO);
-            for ((&mi, x), u) in mass[r.clone()].iter().zip(&position[r.clone()]).zip(&velocity[r]) {
+            for ((i, x), u) in r.clone().zip(&position[r.clone()]).zip(&velocity[r]) {
+                let mi = lanes.mass(model, i);
                 m += mi;
                 p += *x * mi;
                 v += *u * mi;

@@ -20,9 +20,9 @@
 //! depend on the number of threads.
 
 use super::Environment;
-use crate::model::{Model, ThreadClass};
-use crate::scenario::{EnvironmentConfig, Scenario, ThreadsConfig};
 use crate::lane::{Mask, Real, Vec3};
+use crate::model::{LaneParams, Model, ThreadClass};
+use crate::scenario::{EnvironmentConfig, Scenario, ThreadsConfig};
 use glam::DVec3;
 use std::f64::consts::PI;
 
@@ -101,11 +101,19 @@ impl<R: Real> Environment<R> for Ground {
         Ground::is_inert(self)
     }
 
-    fn add_forces(&self, model: &Model, mass: &[R], _time: f64, position: &[R::V3], velocity: &[R::V3], force: &mut [R::V3]) {
+    fn add_forces(
+        &self,
+        model: &Model,
+        lanes: &LaneParams<R>,
+        _time: f64,
+        position: &[R::V3],
+        velocity: &[R::V3],
+        force: &mut [R::V3],
+    ) {
         if self.gravity != DVec3::ZERO {
             let g = R::V3::splat(self.gravity);
-            for (f, &m) in force.iter_mut().zip(mass) {
-                *f += g * m;
+            for (i, f) in force.iter_mut().enumerate() {
+                *f += g * lanes.mass(model, i);
             }
         }
         if !self.has_air() {

@@ -25,7 +25,7 @@ pub use ground::Ground;
 pub use orbit::Orbit;
 
 use crate::lane::Real;
-use crate::model::Model;
+use crate::model::{LaneParams, Model};
 
 /// Surroundings that act on the net's nodes.
 /// Generic over the lane type `R`: one flight (`f64`) or a batch, one flight per lane.
@@ -33,9 +33,17 @@ pub trait Environment<R: Real = f64>: Send + Sync {
     /// Whether this environment exerts no force at all (lets the step skip it).
     fn is_inert(&self) -> bool;
     /// Adds the environment's force on every node to `force` (N), at time `time` (s)
-    /// and trial positions (m) and velocities (m/s), with the nodes' masses `mass`
-    /// (kg, per lane). `force` has one entry per node of `model`.
-    fn add_forces(&self, model: &Model, mass: &[R], time: f64, position: &[R::V3], velocity: &[R::V3], force: &mut [R::V3]);
+    /// and trial positions (m) and velocities (m/s), with the lanes' masses
+    /// ([`LaneParams::mass`]). `force` has one entry per node of `model`.
+    fn add_forces(
+        &self,
+        model: &Model,
+        lanes: &LaneParams<R>,
+        time: f64,
+        position: &[R::V3],
+        velocity: &[R::V3],
+        force: &mut [R::V3],
+    );
 }
 
 /// Free space: no gravity, no air.
@@ -46,5 +54,5 @@ impl<R: Real> Environment<R> for Vacuum {
     fn is_inert(&self) -> bool {
         true
     }
-    fn add_forces(&self, _: &Model, _: &[R], _: f64, _: &[R::V3], _: &[R::V3], _: &mut [R::V3]) {}
+    fn add_forces(&self, _: &Model, _: &LaneParams<R>, _: f64, _: &[R::V3], _: &[R::V3], _: &mut [R::V3]) {}
 }

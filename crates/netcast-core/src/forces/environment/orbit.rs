@@ -22,9 +22,9 @@
 //! `U = m (-3/2 n^2 X^2 + 1/2 n^2 Z^2)`, which the budget counts as environment work.
 
 use super::Environment;
-use crate::model::Model;
-use crate::scenario::{EnvironmentConfig, LaunchAxis};
 use crate::lane::{Real, Vec3};
+use crate::model::{LaneParams, Model};
+use crate::scenario::{EnvironmentConfig, LaunchAxis};
 
 /// Clohessy-Wiltshire relative dynamics about a circular orbit.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -96,10 +96,18 @@ impl<R: Real> Environment<R> for Orbit {
         Orbit::is_inert(self)
     }
 
-    fn add_forces(&self, _: &Model, mass: &[R], _time: f64, position: &[R::V3], velocity: &[R::V3], force: &mut [R::V3]) {
+    fn add_forces(
+        &self,
+        model: &Model,
+        lanes: &LaneParams<R>,
+        _time: f64,
+        position: &[R::V3],
+        velocity: &[R::V3],
+        force: &mut [R::V3],
+    ) {
         for i in 0..force.len() {
             let a = self.hill_acceleration::<R>(self.to_hill::<R>(position[i]), self.to_hill::<R>(velocity[i]));
-            force[i] += self.from_hill::<R>(a) * mass[i];
+            force[i] += self.from_hill::<R>(a) * lanes.mass(model, i);
         }
     }
 }
