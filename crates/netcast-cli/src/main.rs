@@ -6,12 +6,14 @@
 
 use clap::{Args, Parser, Subcommand};
 use indicatif::{MultiProgress, ProgressBar, ProgressDrawTarget, ProgressStyle};
+use netcast_core::batch::Lanes;
 use netcast_core::Scenario;
+use netcast_io::ensemble::{self, Ensemble};
 use netcast_io::{case, figures, keys, report, scenario_file, CaseResult, Error, Staging};
 use rayon::prelude::*;
 use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
-use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
 use std::sync::Arc;
 use std::time::{Duration, Instant};
 
@@ -139,6 +141,16 @@ struct PaperArgs {
     /// Output folder (replaced at the end of a successful run).
     #[arg(long, value_name = "DIR", default_value = "out/paper")]
     out: PathBuf,
+    /// Flights per case under the scenario's launch scatter ([dispersion]), beside the
+    /// nominal flights; flight k of every case flies draw k. 0: the nominal flights alone.
+    #[arg(long, value_name = "K", default_value = "16", value_parser = parse_ensemble, allow_hyphen_values = true)]
+    ensemble: usize,
+    /// Seed of the draws.
+    #[arg(long, value_name = "S", default_value = "0", value_parser = parse_seed, allow_hyphen_values = true)]
+    seed: u64,
+    /// Flights per SIMD vector: auto, 1, 2, 4 or 8 (results do not depend on it).
+    #[arg(long, value_name = "L", default_value = "auto", value_parser = Lanes::parse)]
+    lanes: Lanes,
     #[command(flatten)]
     overrides: Overrides,
 }
@@ -150,8 +162,34 @@ struct RunArgs {
     /// Output folder [default: out/<scenario file name>, or out/reference].
     #[arg(long, value_name = "DIR")]
     out: Option<PathBuf>,
+    /// Fly K draws of the scenario's launch scatter ([dispersion]) instead of the one
+    /// nominal flight: ensemble.json, flights.csv and the ensemble figures. 0: the nominal flight.
+    #[arg(long, value_name = "K", value_parser = parse_ensemble, allow_hyphen_values = true)]
+    ensemble: Option<usize>,
+    /// Seed of the draws [default: 0].
+    #[arg(long, value_name = "S", requires = "ensemble", value_parser = parse_seed, allow_hyphen_values = true)]
+    seed: Option<u64>,
+    /// Flights per SIMD vector: auto, 1, 2, 4 or 8 (results do not depend on it) [default: auto].
+    #[arg(long, value_name = "L", requires = "ensemble", value_parser = Lanes::parse)]
+    lanes: Option<Lanes>,
     #[command(flatten)]
     overrides: Overrides,
+}
+
+/// `--ensemble K`: a whole number of flights, 0 to [`ensemble::MAX_FLIGHTS`].
+fn parse_ensemble(s: &str) -> Result<usize, String> {
+    match s.parse::<i64>() {
+        Ok(k) if (0..=ensemble::MAX_FLIGHTS as i64).contains(&k) => Ok(k as usize),
+        _ => Err(format!(
+            "`{s}`: allowed a whole number of flights from 0 to {} (0: the nominal flight alone)",
+            ensemble::MAX_FLIGHTS
+        )),
+    }
+}
+
+/// `--seed S`: a whole number from 0 to 2^64 - 1.
+fn parse_seed(s: &str) -> Result<u64, String> {
+    s.parse::<u64>().map_err(|_| format!("`{s}`: allowed a whole number from 0 to {}", u64::MAX))
 }
 
 #[derive(Args)]
@@ -271,21 +309,74 @@ fn run_command(cli: Cli) -> Result<(), Error> {
         }
         Command::Paper(a) => {
             let base = scenario_file::load(None, &a.overrides.set)?;
-            let cases = base.paper_cases().into_iter().map(|(name, s)| (name.to_string(), s)).collect();
+            let cases: Vec<(String, Scenario)> =
+                base.paper_cases().into_iter().map(|(name, s)| (name.to_string(), s)).collect();
             let title = "netcast paper: the reference net without and with control";
-            run_cases(&a.out, title, cases, quiet)
+            let (staging, results) = run_cases(&a.out, cases.clone(), quiet)?;
+            let ensembles = if a.ensemble > 0 {
+                let ensembles = fly_ensembles(&cases, a.ensemble, a.seed, a.lanes, quiet);
+                for e in &ensembles {
+                    let dir = staging.path().join(&e.name);
+                    ensemble::write_ensemble_json(&dir.join("ensemble.json"), e)?;
+                    ensemble::write_flights_csv(&dir.join("flights.csv"), e)?;
+                }
+                let reference = ensembles.iter().find(|e| e.name == ensemble::REFERENCE_CASE).expect("a paper case");
+                ensemble::write_comparison_json(&staging.path().join("ensemble.json"), &ensembles, reference)?;
+                figures::ensemble(staging.path(), &ensembles)?;
+                ensembles
+            } else {
+                Vec::new()
+            };
+            figures::all(staging.path(), &results)?;
+            report::write(staging.path(), title, &results, true, &ensembles)?;
+            let dir = staging.commit()?;
+            if !quiet {
+                print!("{}", report::table(&results));
+                if let Some(first) = ensembles.first() {
+                    println!("\n{}\n", report::dispersion_line(first));
+                    print!("{}", report::ensemble_table(&ensembles));
+                    let reference =
+                        ensembles.iter().find(|e| e.name == ensemble::REFERENCE_CASE).expect("a paper case");
+                    println!();
+                    print!("{}", report::answers(&ensembles, reference));
+                } else {
+                    println!("\nnominal flights only (--ensemble 0): no launch scatter");
+                }
+                println!("wrote {} (see report.md)", dir.display());
+            }
+            Ok(())
         }
         Command::Run(a) => {
             let scenario = scenario_file::load(a.scenario.as_deref(), &a.overrides.set)?;
             let name = a.scenario.as_deref().map_or_else(|| "reference".to_string(), stem);
             let out = a.out.unwrap_or_else(|| Path::new("out").join(&name));
             let staging = Staging::new(&out)?;
+            if let Some(k) = a.ensemble.filter(|&k| k > 0) {
+                let seed = a.seed.unwrap_or(0);
+                let cases = [(name.clone(), scenario)];
+                let e = fly_ensembles(&cases, k, seed, a.lanes.unwrap_or_default(), quiet).remove(0);
+                let dir = staging.path();
+                ensemble::write_ensemble_json(&dir.join("ensemble.json"), &e)?;
+                ensemble::write_flights_csv(&dir.join("flights.csv"), &e)?;
+                let toml_path = dir.join("scenario.toml");
+                std::fs::write(&toml_path, keys::commented_toml(&e.scenario))
+                    .map_err(|err| Error::write(&toml_path, err))?;
+                figures::ensemble(dir, std::slice::from_ref(&e))?;
+                report::write_ensemble(dir, &format!("netcast run: {name}, an ensemble of {k} flights"), &e)?;
+                let dir = staging.commit()?;
+                if !quiet {
+                    println!("{}\n", report::dispersion_line(&e));
+                    print!("{}", report::ensemble_table(std::slice::from_ref(&e)));
+                    println!("wrote {} (see report.md)", dir.display());
+                }
+                return Ok(());
+            }
             let progress = Progress::new(quiet);
             let (bar, tick) = progress.bar(&name);
             let result = case::run_case(&name, &scenario, staging.path(), &tick)?;
             bar.finish_and_clear();
             let cases = [result];
-            report::write(staging.path(), &format!("netcast run: {name}"), &cases, false)?;
+            report::write(staging.path(), &format!("netcast run: {name}"), &cases, false, &[])?;
             finish(staging, &cases, quiet)
         }
         Command::Compare(a) => {
@@ -303,7 +394,10 @@ fn run_command(cli: Cli) -> Result<(), Error> {
             }
             let names: Vec<&str> = cases.iter().map(|(n, _)| n.as_str()).collect();
             let title = format!("netcast compare: {}", names.join(", "));
-            run_cases(&a.out, &title, cases, quiet)
+            let (staging, results) = run_cases(&a.out, cases, quiet)?;
+            figures::all(staging.path(), &results)?;
+            report::write(staging.path(), &title, &results, true, &[])?;
+            finish(staging, &results, quiet)
         }
         Command::Scenario(a) => {
             let text = keys::commented_toml(&Scenario::default());
@@ -368,9 +462,21 @@ fn run_command(cli: Cli) -> Result<(), Error> {
     }
 }
 
-/// Runs several cases in parallel, each into its own sub-folder, then writes the
-/// comparison figures and the report at the top.
-fn run_cases(out: &Path, title: &str, cases: Vec<(String, Scenario)>, quiet: bool) -> Result<(), Error> {
+/// Flies `k` draws of each case through the batch engine, with one progress bar.
+fn fly_ensembles(cases: &[(String, Scenario)], k: usize, seed: u64, lanes: Lanes, quiet: bool) -> Vec<Ensemble> {
+    let progress = Progress::new(quiet);
+    let total = (cases.len() * k) as f64;
+    let (bar, tick) = progress.bar("ensemble");
+    let done = AtomicUsize::new(0);
+    let on_done = || tick((done.fetch_add(1, Ordering::Relaxed) + 1) as f64 / total);
+    let ensembles = ensemble::fly(cases, k, seed, lanes, &on_done);
+    bar.finish_and_clear();
+    ensembles
+}
+
+/// Runs several cases in parallel, each into its own sub-folder of a new staging
+/// folder for `out`; the caller writes the figures and the report at the top.
+fn run_cases(out: &Path, cases: Vec<(String, Scenario)>, quiet: bool) -> Result<(Staging, Vec<CaseResult>), Error> {
     let staging = Staging::new(out)?;
     let progress = Progress::new(quiet);
     let bars: Vec<_> = cases.iter().map(|(name, _)| progress.bar(name)).collect();
@@ -383,9 +489,7 @@ fn run_cases(out: &Path, title: &str, cases: Vec<(String, Scenario)>, quiet: boo
             r
         })
         .collect::<Result<_, _>>()?;
-    figures::all(staging.path(), &results)?;
-    report::write(staging.path(), title, &results, true)?;
-    finish(staging, &results, quiet)
+    Ok((staging, results))
 }
 
 fn finish(staging: Staging, cases: &[CaseResult], quiet: bool) -> Result<(), Error> {

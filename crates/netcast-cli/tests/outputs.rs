@@ -97,13 +97,25 @@ fn figures(dir: &Path) {
 fn paper_writes_every_promised_file() {
     let tmp = tempfile::tempdir().unwrap();
     let out = tmp.path().join("paper");
-    let assert = netcast().args(["paper", "--out", out.to_str().unwrap(), "--set", "duration=0.6"]).assert().success();
+    let assert = netcast()
+        .args(["paper", "--out", out.to_str().unwrap(), "--set", "duration=0.6", "--ensemble", "2"])
+        .assert()
+        .success();
     let stdout = String::from_utf8_lossy(&assert.get_output().stdout).into_owned();
     for case in ["no-control", "belts", "brake", "both"] {
         assert!(stdout.contains(&format!("| {case} |")), "table lacks {case}: {stdout}");
         check_case(&out.join(case), 0.6);
     }
     figures(&out);
+    for (stem, _) in netcast_io::figures::ENSEMBLE_FIGURES {
+        non_empty(&out.join(format!("{stem}.png")));
+        let svg = std::fs::read_to_string(out.join(format!("{stem}.svg"))).unwrap();
+        assert!(svg.starts_with("<svg") && well_formed(&svg), "{stem}.svg");
+    }
+    for case in ["no-control", "belts", "brake", "both"] {
+        non_empty(&out.join(case).join("flights.csv"));
+        non_empty(&out.join(case).join("ensemble.json"));
+    }
     let report = std::fs::read_to_string(out.join("report.md")).unwrap();
     assert!(
         report.contains("| both |") && report.contains("(area_time.png)") && report.contains("both/deployment.gif")

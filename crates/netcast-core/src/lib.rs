@@ -13,6 +13,7 @@
 //! - [`metrics`]: spread area, effective working, energy budget.
 //! - [`sim`]: the run loop, its outputs and its errors.
 //! - [`parallel`]: deterministic parallel loops over node blocks.
+//! - [`rng`]: the seeded random numbers (xoshiro256**) of ensembles and studies.
 //!
 //! ```
 //! use netcast_core::{Scenario, Simulation};
@@ -30,6 +31,7 @@ pub mod integrate;
 pub mod metrics;
 pub mod model;
 pub mod parallel;
+pub mod rng;
 pub mod scenario;
 pub mod sim;
 pub mod state;

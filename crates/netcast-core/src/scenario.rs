@@ -19,6 +19,7 @@
 //! s.validate().unwrap();
 //! ```
 
+use crate::rng::Rng;
 use serde::{Deserialize, Serialize};
 
 /// Number of pilot masses (one per net corner).
@@ -34,6 +35,9 @@ pub struct Scenario {
     pub net: NetConfig,
     /// The four pilot masses and their launch.
     pub pilots: PilotConfig,
+    /// The launch scatter of an ensemble (see [`Scenario::draw`]); a single flight
+    /// ignores it.
+    pub dispersion: DispersionConfig,
     /// Materials of the five thread classes.
     pub threads: ThreadsConfig,
     /// Control 1: fixed-force tear belts on the diagonal segments.
@@ -58,6 +62,7 @@ impl Default for Scenario {
             duration: 5.0,
             net: NetConfig::default(),
             pilots: PilotConfig::default(),
+            dispersion: DispersionConfig::default(),
             threads: ThreadsConfig::default(),
             belts: BeltConfig::default(),
             tether: TetherConfig::default(),
@@ -124,6 +129,54 @@ impl Default for PilotConfig {
             delay: [0.0; PILOT_COUNT],
         }
     }
+}
+
+/// The launch scatter: how far each flight of an ensemble departs from the nominal
+/// launch of [`PilotConfig`]. Every pilot mass gets its own independent draws:
+/// speed, angle, azimuth and mass normal about their nominal values with these
+/// standard deviations, and an extra firing delay uniform on `[0, delay_max)`.
+/// All zeros gives K identical copies of the nominal flight.
+///
+/// The default is a choice, not a measurement of a particular launcher: the scatter
+/// of a spring or pyrotechnic pilot launcher of the kind the paper assumes, each term
+/// of the order that such launchers and their parts are built to
+/// (docs/ensembles.md gives the reasoning):
+/// - speed sd 0.2 m/s, 1 % of the nominal 20 m/s: the shot-to-shot repeatability
+///   of a spring or a pyrotechnic charge of one batch is of order 1 to 2 %;
+/// - angle and azimuth sd 0.5 degree each: the pointing of a launch tube fixed to
+///   the canister (alignment tolerance of order 0.1 degree) plus the tip-off as the
+///   pilot mass leaves the tube with its riser attached;
+/// - mass sd 0.01 kg, 1 % of 1 kg: a machined mass with its riser fitting;
+/// - delay up to 1 ms: four initiators (or release cutters) fired by one command
+///   function within about a millisecond of one another.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct DispersionConfig {
+    /// Standard deviation of each pilot mass's launch speed, m/s. Default 0.2;
+    /// allowed [0, 1e4].
+    pub speed_sd: f64,
+    /// Standard deviation of each launch angle from the axis, degrees. Default 0.5;
+    /// allowed [0, 90].
+    pub angle_sd: f64,
+    /// Standard deviation of each launch azimuth, degrees. Default 0.5; allowed [0, 180].
+    pub azimuth_sd: f64,
+    /// Standard deviation of each pilot mass, kg. Default 0.01; allowed [0, 1e4].
+    pub mass_sd: f64,
+    /// Each pilot's extra firing delay is uniform on [0, delay_max), s. Default 0.001;
+    /// allowed [0, 1e4].
+    pub delay_max: f64,
+}
+
+impl Default for DispersionConfig {
+    fn default() -> Self {
+        DispersionConfig { speed_sd: 0.2, angle_sd: 0.5, azimuth_sd: 0.5, mass_sd: 0.01, delay_max: 1e-3 }
+    }
+}
+
+impl DispersionConfig {
+    /// No scatter: every draw is the nominal launch.
+    pub const NONE: DispersionConfig =
+        DispersionConfig { speed_sd: 0.0, angle_sd: 0.0, azimuth_sd: 0.0, mass_sd: 0.0, delay_max: 0.0 };
 }
 
 /// Material of one thread class (paper, Table 1).
@@ -522,6 +575,59 @@ impl Scenario {
         [("no-control", none), ("belts", belts), ("brake", brake), ("both", self.clone())]
     }
 
+    /// Flight `flight` of the ensemble of `seed`: this scenario with its launch
+    /// scattered by [`Scenario::dispersion`]. For each pilot mass in corner order it
+    /// draws, from the generator [`Rng::stream`]`(seed, flight)`, four standard
+    /// normals (speed, angle, azimuth, mass) and one uniform in [0, 1) (delay), and
+    /// adds `sd * z` (and `delay_max * u`) to the nominal value. Twenty numbers are
+    /// drawn whatever the table holds, so that setting one term to zero leaves the
+    /// others' draws as they were.
+    ///
+    /// The draw depends on (seed, flight) alone: flight k is the same in an ensemble
+    /// of any size, on any thread count, and in every case of a comparison built
+    /// from scenarios that share the table (common random numbers). A drawn value
+    /// can leave its allowed range (a negative mass for a large `mass_sd`); that
+    /// flight is then refused by [`Scenario::validate`], never clamped.
+    ///
+    /// ```
+    /// use netcast_core::Scenario;
+    /// let s = Scenario::default();
+    /// let a = s.draw(42, 3);
+    /// assert_eq!(a, s.draw(42, 3));
+    /// assert_ne!(a.pilots.speed, s.pilots.speed);
+    /// let mut calm = s.clone();
+    /// calm.dispersion = netcast_core::scenario::DispersionConfig::NONE;
+    /// assert_eq!(calm.draw(42, 3), calm);
+    /// ```
+    pub fn draw(&self, seed: u64, flight: usize) -> Scenario {
+        let mut s = self.clone();
+        let d = &self.dispersion;
+        let p = &mut s.pilots;
+        let mut rng = Rng::stream(seed, flight as u64);
+        for i in 0..PILOT_COUNT {
+            let z = [rng.normal(), rng.normal(), rng.normal(), rng.normal()];
+            let u = rng.uniform();
+            p.speed[i] += d.speed_sd * z[0];
+            p.angle[i] += d.angle_sd * z[1];
+            p.azimuth[i] += d.azimuth_sd * z[2];
+            p.mass[i] += d.mass_sd * z[3];
+            p.delay[i] += d.delay_max * u;
+        }
+        s
+    }
+
+    /// The launch inputs that [`Scenario::draw`] scatters, as `(dotted key, value)`
+    /// in a fixed order: `pilots.speed.0..3`, `pilots.angle.*`, `pilots.azimuth.*`,
+    /// `pilots.mass.*`, `pilots.delay.*`. The columns of an ensemble's flights.csv
+    /// and of a study's scenario-table Monte Carlo.
+    pub fn launch_inputs(&self) -> Vec<(String, f64)> {
+        let p = &self.pilots;
+        [("speed", &p.speed), ("angle", &p.angle), ("azimuth", &p.azimuth), ("mass", &p.mass), ("delay", &p.delay)]
+            .iter()
+            .flat_map(|(name, v)| v.iter().enumerate().map(move |(i, x)| (format!("pilots.{name}.{i}"), *x)))
+            .collect()
+    }
+
     /// Checks every field against its allowed range; the error names the key.
     pub fn validate(&self) -> Result<(), ScenarioError> {
         let d = self.duration;
@@ -545,6 +651,12 @@ impl Scenario {
             within(&format!("pilots.azimuth.{i}"), self.pilots.azimuth[i], -180.0, 180.0)?;
             within(&format!("pilots.delay.{i}"), self.pilots.delay[i], 0.0, 1e4)?;
         }
+        let sc = &self.dispersion;
+        within("dispersion.speed_sd", sc.speed_sd, 0.0, 1e4)?;
+        within("dispersion.angle_sd", sc.angle_sd, 0.0, 90.0)?;
+        within("dispersion.azimuth_sd", sc.azimuth_sd, 0.0, 180.0)?;
+        within("dispersion.mass_sd", sc.mass_sd, 0.0, 1e4)?;
+        within("dispersion.delay_max", sc.delay_max, 0.0, 1e4)?;
         for (class, m) in [
             ("mesh", &self.threads.mesh),
             ("edge", &self.threads.edge),

@@ -16,8 +16,7 @@ impl Observer for Pilot0 {
 
 #[test]
 fn delayed_pilot_is_held_until_it_fires_and_the_budget_still_closes() {
-    let mut s = Scenario::default();
-    s.duration = 0.6;
+    let mut s = Scenario { duration: 0.6, ..Scenario::default() };
     s.pilots.delay = [0.1, 0.0, 0.0, 0.0];
     let model = Model::build(&s).unwrap();
     let p0 = model.pilots[0];

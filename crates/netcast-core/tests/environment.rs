@@ -319,8 +319,7 @@ fn free_mass_in_orbit_follows_clohessy_wiltshire() {
 // ---------------------------------------------------------------- the reference net
 
 fn reference_in(kind: EnvironmentKind, duration: f64) -> Scenario {
-    let mut s = Scenario::default();
-    s.duration = duration;
+    let mut s = Scenario { duration, ..Scenario::default() };
     s.environment.kind = kind;
     s
 }
@@ -426,8 +425,7 @@ fn drift(s: &Scenario) -> Drift {
 /// scheme's error on CW, (n dt)^2 ~ 1e-16, and rounding.
 #[test]
 fn untethered_net_in_orbit_drifts_by_the_cw_drift_of_its_centre_of_mass() {
-    let mut s = Scenario::default();
-    s.duration = 2.0;
+    let mut s = Scenario { duration: 2.0, ..Scenario::default() };
     s.tether.enabled = false;
     let d = drift(&s);
     let end = d.free.last().unwrap();
@@ -464,8 +462,7 @@ fn untethered_net_in_orbit_drifts_by_the_cw_drift_of_its_centre_of_mass() {
 /// the comparison stops at 1.5 s.
 #[test]
 fn reference_net_in_orbit_drifts_like_its_centre_of_mass() {
-    let mut s = Scenario::default();
-    s.duration = 1.5;
+    let s = Scenario { duration: 1.5, ..Scenario::default() };
     let d = drift(&s);
     let tol = 2.0 * d.slowing;
     assert!(d.slowing > 0.01 && d.slowing < 0.1, "slowing {}", d.slowing);

@@ -126,8 +126,7 @@ impl Observer for Pilots {
 /// corner's trajectory is its neighbour's, turned by 90 degrees.
 #[test]
 fn corner_trajectories_agree_under_quarter_turn_for_first_second() {
-    let mut s = Scenario::default();
-    s.duration = 1.0;
+    let s = Scenario { duration: 1.0, ..Scenario::default() };
     let mut p = Pilots(Vec::new());
     Simulation::new(&s).unwrap().run_with(&mut p).unwrap();
     let turn = |v: DVec3| DVec3::new(-v.y, v.x, v.z);
@@ -145,8 +144,7 @@ fn corner_trajectories_agree_under_quarter_turn_for_first_second() {
 /// error that names the time, the element and a smaller step, and does not panic.
 #[test]
 fn too_large_a_step_stops_with_an_error_naming_time_element_and_step() {
-    let mut s = Scenario::default();
-    s.duration = 1.0;
+    let mut s = Scenario { duration: 1.0, ..Scenario::default() };
     s.integrator.dt = 2e-3;
     let err = Simulation::new(&s).unwrap().run().unwrap_err();
     match &err {

@@ -6,6 +6,7 @@
 //! `assets/fonts` (plotters is built without font discovery).
 
 use crate::case::CaseResult;
+use crate::ensemble::{Ensemble, Flight, Stats, Status};
 use crate::error::{Error, Result};
 use crate::record::{Snapshot, Topology};
 use glam::DVec3;
@@ -76,14 +77,31 @@ fn axes<DB: DrawingBackend>(
 where
     DB::ErrorType: 'static,
 {
-    chart
-        .configure_mesh()
-        .x_desc(x_desc)
+    axes_with(chart, x_desc, y_desc, sizes, grey, None)
+}
+
+/// [`axes`], with the y tick labels written by `y_format` when one is given.
+fn axes_with<DB: DrawingBackend>(
+    chart: &mut ChartContext<'_, DB, Cartesian2d<RangedCoordf64, RangedCoordf64>>,
+    x_desc: &str,
+    y_desc: &str,
+    sizes: (u32, u32),
+    grey: u8,
+    y_format: Option<&dyn Fn(&f64) -> String>,
+) -> DrawResult
+where
+    DB::ErrorType: 'static,
+{
+    let mut mesh = chart.configure_mesh();
+    mesh.x_desc(x_desc)
         .y_desc(y_desc)
         .label_style((FONT, sizes.0))
         .axis_desc_style((FONT, sizes.1))
-        .light_line_style(RGBColor(grey, grey, grey))
-        .draw()?;
+        .light_line_style(RGBColor(grey, grey, grey));
+    if let Some(f) = y_format {
+        mesh.y_label_formatter(f);
+    }
+    mesh.draw()?;
     Ok(())
 }
 
@@ -443,4 +461,224 @@ pub fn animation(path: &Path, case: &CaseResult) -> Result<()> {
             Ok(())
         };
     draw().map_err(|e| Error::write(path, e))
+}
+
+/// The figures of an ensemble: file stem and caption.
+pub const ENSEMBLE_FIGURES: [(&str, &str); 3] = [
+    ("ensemble_area_time", "Spread area against time: every flight, the median and the 5-95 % band"),
+    ("ensemble_hist_effective_time", "Effective working time of the flights"),
+    ("ensemble_hist_peak_area", "First-opening peak area of the flights"),
+];
+
+/// Writes every figure of [`ENSEMBLE_FIGURES`] for `ensembles` (one panel each) into `dir`.
+pub fn ensemble(dir: &Path, ensembles: &[Ensemble]) -> Result<()> {
+    register_fonts();
+    let (r, c) = grid(ensembles.len());
+    let size = if ensembles.len() == 1 { (1200, 750) } else { (720 * c, 60 + 460 * r) };
+    png_and_svg!(dir, "ensemble_area_time", size, ensemble_area, ensembles);
+    let hist = if ensembles.len() == 1 { (1000, 650) } else { (720 * c, 60 + 420 * r) };
+    let time = ("effective_time_s", "effective working time (s)", "Effective working time");
+    png_and_svg!(dir, "ensemble_hist_effective_time", hist, ensemble_histogram, ensembles, time);
+    let peak = ("peak_area_m2", "first-opening peak area (m²)", "First-opening peak area");
+    png_and_svg!(dir, "ensemble_hist_peak_area", hist, ensemble_histogram, ensembles, peak);
+    Ok(())
+}
+
+/// The panels of a figure: the whole area with the title for one ensemble (the
+/// title then goes on the chart), or a titled grid of panels.
+fn panels<DB: DrawingBackend>(
+    root: &DrawingArea<DB, Shift>,
+    title: &str,
+    n: usize,
+) -> std::result::Result<Vec<DrawingArea<DB, Shift>>, Box<dyn std::error::Error>>
+where
+    DB::ErrorType: 'static,
+{
+    root.fill(&WHITE)?;
+    if n == 1 {
+        return Ok(vec![root.clone()]);
+    }
+    let (r, c) = grid(n);
+    Ok(root.titled(title, (FONT, 30))?.split_evenly((r as usize, c as usize)))
+}
+
+/// Spread area against time of every flight of each ensemble (thin lines), with
+/// the median and the 5-95 % band over the flights that ended well, and the
+/// effective-working line.
+fn ensemble_area<DB: DrawingBackend>(root: &DrawingArea<DB, Shift>, ensembles: &[Ensemble]) -> DrawResult
+where
+    DB::ErrorType: 'static,
+{
+    let title = "Spread area against time: every flight, median and 5-95 % band";
+    let areas = || ensembles.iter().flat_map(|e| e.flights.iter().flat_map(|f| f.area.iter()));
+    let t1 = areas().map(|p| p.0).fold(0.0, f64::max).max(1e-3);
+    let design = ensembles.iter().map(|e| e.scenario.net.design_area).fold(0.0, f64::max);
+    let one = ensembles.len() == 1;
+    // Head room for the legend above the curves.
+    let y1 = areas().map(|p| p.1).fold(design, f64::max) * if one { 1.3 } else { 1.4 };
+    let (label, title_size) = if one { ((18, 22), 30) } else { ((16, 18), 22) };
+    for (k, (panel, e)) in panels(root, title, ensembles.len())?.iter().zip(ensembles).enumerate() {
+        let col = colour(k);
+        let ok: Vec<&Flight> = e.flights.iter().filter(|f| f.status == Status::Ok).collect();
+        let caption = format!(
+            "{}{} ({} flights{})",
+            if one { "Spread area against time: " } else { "" },
+            e.name,
+            e.flights.len(),
+            if e.failed() > 0 { format!(", {} failed", e.failed()) } else { String::new() }
+        );
+        let mut chart = ChartBuilder::on(panel)
+            .caption(caption, (FONT, title_size))
+            .margin(if one { 20 } else { 15 })
+            .x_label_area_size(if one { 60 } else { 50 })
+            .y_label_area_size(if one { 80 } else { 75 })
+            .build_cartesian_2d(0.0..t1, 0.0..y1)?;
+        axes(&mut chart, "time t (s)", "spread area (m²)", label, 235)?;
+        let thin = RGBColor(110, 110, 110).mix(0.4).stroke_width(1);
+        for (i, f) in ok.iter().enumerate() {
+            let s = chart.draw_series(LineSeries::new(f.area.iter().copied(), thin))?;
+            if i == 0 {
+                s.label(format!("each flight ({})", ok.len()))
+                    .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 24, y)], thin));
+            }
+        }
+        let band = e.area_band();
+        let mut outline: Vec<(f64, f64)> = band.iter().map(|b| (b.0, b.3)).collect();
+        outline.extend(band.iter().rev().map(|b| (b.0, b.1)));
+        if !band.is_empty() {
+            chart
+                .draw_series(std::iter::once(Polygon::new(outline, col.mix(0.3).filled())))?
+                .label("5-95 % band of the flights")
+                .legend(move |(x, y)| Rectangle::new([(x, y - 6), (x + 24, y + 6)], col.mix(0.3).filled()));
+        }
+        chart
+            .draw_series(LineSeries::new(band.iter().map(|b| (b.0, b.2)), col.stroke_width(3)))?
+            .label("median")
+            .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 24, y)], col.stroke_width(3)));
+        for edge in [1, 3] {
+            let pts = band.iter().map(move |b| (b.0, if edge == 1 { b.1 } else { b.3 }));
+            chart.draw_series(LineSeries::new(pts, col.mix(0.8).stroke_width(1)))?;
+        }
+        let frac = e.scenario.metrics.effective_fraction;
+        let t = frac * e.scenario.net.design_area;
+        chart
+            .draw_series(DashedLineSeries::new(vec![(0.0, t), (t1, t)], 12, 6, BLACK.stroke_width(2)))?
+            .label(format!("effective working: {:.0}% of design area ({t:.0} m²)", frac * 100.0))
+            .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 24, y)], BLACK.stroke_width(2)));
+        legend(&mut chart, SeriesLabelPosition::UpperRight, if one { 18 } else { 14 })?;
+    }
+    Ok(())
+}
+
+/// A histogram of one metric over the flights of each ensemble, on common bins,
+/// with the median and the 5 % and 95 % quantiles marked. `metric` is (name, axis
+/// title, figure title).
+fn ensemble_histogram<DB: DrawingBackend>(
+    root: &DrawingArea<DB, Shift>,
+    ensembles: &[Ensemble],
+    metric: (&str, &str, &str),
+) -> DrawResult
+where
+    DB::ErrorType: 'static,
+{
+    let (name, x_desc, title) = metric;
+    let values: Vec<Vec<f64>> =
+        ensembles.iter().map(|e| e.values_of(name).into_iter().filter(|v| v.is_finite()).collect()).collect();
+    let total: usize = values.iter().map(Vec::len).sum();
+    let bins = ((2.0 * (total as f64).sqrt()).ceil() as usize).clamp(8, 40);
+    let (lo, hi) = values.iter().flatten().fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &v| (a.min(v), b.max(v)));
+    let (lo, hi) = if !lo.is_finite() {
+        (0.0, 1.0)
+    } else if hi > lo {
+        (lo, hi)
+    } else {
+        let pad = 0.05 * lo.abs().max(1e-3);
+        (lo - pad, hi + pad)
+    };
+    let w = (hi - lo) / bins as f64;
+    let counts: Vec<Vec<usize>> = values
+        .iter()
+        .map(|v| {
+            let mut c = vec![0usize; bins];
+            for &x in v {
+                c[(((x - lo) / w).floor().max(0.0) as usize).min(bins - 1)] += 1;
+            }
+            c
+        })
+        .collect();
+    // Head room for the legend above the bars.
+    let top = counts.iter().flatten().copied().max().unwrap_or(1) as f64 * 1.5 + 0.5;
+    let one = ensembles.len() == 1;
+    for (k, ((panel, e), (v, c))) in
+        panels(root, title, ensembles.len())?.iter().zip(ensembles).zip(values.iter().zip(&counts)).enumerate()
+    {
+        let col = colour(k);
+        let s = Stats::of(v);
+        let caption = format!(
+            "{}{}: mean {} (95 % CI), {} flights",
+            if one { format!("{title}, ") } else { String::new() },
+            e.name,
+            plus_minus(s.mean, s.half_width()),
+            s.n
+        );
+        let mut chart = ChartBuilder::on(panel)
+            .caption(caption, (FONT, if one { 24 } else { 20 }))
+            .margin(15)
+            .x_label_area_size(50)
+            .y_label_area_size(65)
+            .build_cartesian_2d(lo..hi, 0.0..top)?;
+        let whole = |y: &f64| if (y - y.round()).abs() < 1e-9 { format!("{y:.0}") } else { String::new() };
+        axes_with(&mut chart, x_desc, "flights", (16, 18), 235, Some(&whole))?;
+        chart
+            .draw_series(c.iter().enumerate().map(|(b, &n)| {
+                let a = lo + w * b as f64;
+                Rectangle::new([(a, 0.0), (a + w, n as f64)], col.mix(0.75).filled())
+            }))?
+            .label("flights in the bin")
+            .legend(move |(x, y)| Rectangle::new([(x, y - 6), (x + 18, y + 6)], col.mix(0.75).filled()));
+        chart.draw_series(c.iter().enumerate().filter(|(_, &n)| n > 0).map(|(b, &n)| {
+            let a = lo + w * b as f64;
+            Rectangle::new([(a, 0.0), (a + w, n as f64)], WHITE.stroke_width(1))
+        }))?;
+        if s.n > 0 {
+            chart
+                .draw_series(std::iter::once(PathElement::new(
+                    vec![(s.p50, 0.0), (s.p50, top)],
+                    BLACK.stroke_width(2),
+                )))?
+                .label(format!("median {}", short(s.p50)))
+                .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 18, y)], BLACK.stroke_width(2)));
+            for (i, q) in [s.p05, s.p95].into_iter().enumerate() {
+                let line =
+                    chart.draw_series(DashedLineSeries::new(vec![(q, 0.0), (q, top)], 8, 5, BLACK.stroke_width(1)))?;
+                if i == 0 {
+                    line.label(format!("5 % and 95 %: {} and {}", short(s.p05), short(s.p95)))
+                        .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 18, y)], BLACK.stroke_width(1)));
+                }
+            }
+        }
+        // The legend on the side away from the bulk of the flights.
+        let side =
+            if s.p50 > 0.5 * (lo + hi) { SeriesLabelPosition::UpperLeft } else { SeriesLabelPosition::UpperRight };
+        legend(&mut chart, side, 14)?;
+    }
+    Ok(())
+}
+
+/// `mean ± half`, both to the decimals of two significant digits of `half`.
+fn plus_minus(mean: f64, half: f64) -> String {
+    if !half.is_finite() || half <= 0.0 {
+        return short(mean);
+    }
+    let digits = (1 - half.log10().floor() as i32).max(0) as usize;
+    format!("{mean:.digits$} ± {half:.digits$}")
+}
+
+/// A number with four significant digits, for captions.
+fn short(x: f64) -> String {
+    if !x.is_finite() {
+        return "-".into();
+    }
+    let digits = if x == 0.0 { 0 } else { (3 - x.abs().log10().floor() as i32).max(0) as usize };
+    format!("{x:.digits$}")
 }

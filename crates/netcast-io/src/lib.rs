@@ -7,6 +7,7 @@
 //! - [`scenario_file`]: load a scenario, apply overrides, validate, point at keys.
 //! - [`keys`]: the documentation of every key; commented TOML and Markdown from it.
 //! - [`case`]: run one case and write all its files; the paper's four cases.
+//! - [`ensemble`]: K dispersed flights of a case, their statistics and files.
 //! - [`record`]: the run's observer (ParaView frames, snapshots, animation).
 //! - [`writers`]: `timeseries.csv`, `summary.json`, `snapshots.csv`, `.vtp`/`.pvd`.
 //! - [`figures`]: PNG and SVG figures and the animated GIF (plotters).
@@ -14,6 +15,7 @@
 //! - [`outdir`]: the temporary folder renamed into place at the end.
 
 pub mod case;
+pub mod ensemble;
 pub mod error;
 pub mod figures;
 pub mod keys;

@@ -148,10 +148,10 @@ where
             .y_label_formatter(&|p| fmt(ys, p))
             .label_style((FONT, 14))
             .draw()?;
-        for i in 0..nx {
-            for j in 0..ny {
+        for (i, column) in values.iter().enumerate().take(nx) {
+            for (j, cell) in column.iter().enumerate().take(ny) {
                 let (x, y) = (i as f64 - 0.5, j as f64 - 0.5);
-                match values[i][j] {
+                match *cell {
                     Some(v) => {
                         let t = if hi > lo { (v - lo) / (hi - lo) } else { 0.5 };
                         chart.draw_series(std::iter::once(Rectangle::new(

@@ -19,7 +19,8 @@
 //! - [`nsga2`]: the algorithm itself, on plain functions.
 //! - [`record`]: one run's stored result, written atomically.
 //! - [`metrics`]: metric names and values.
-//! - [`sobol`], [`rng`]: the quasi-random and seeded random numbers.
+//! - [`sobol`], [`rng`]: the quasi-random and seeded random numbers (`rng` is
+//!   `netcast_core::rng`, the one generator of netcast).
 //! - [`figures`]: the study figures.
 //! - [`cli`]: the `sweep`, `sweep merge` and `optimize` commands, as arguments.
 #![warn(missing_docs)]
@@ -32,7 +33,8 @@ pub mod nsga2;
 pub mod optimize;
 pub mod plan;
 pub mod record;
-pub mod rng;
+/// The seeded random numbers, shared with the core (`netcast_core::rng`).
+pub use netcast_core::rng;
 pub mod runner;
 pub mod sobol;
 

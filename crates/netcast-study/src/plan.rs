@@ -25,7 +25,10 @@
 //!
 //! `[sample] method = "lhs" | "sobol"` (with `count` and `seed`) samples the box
 //! `min..max` of the parameters instead of the grid. `[[dispersion]]` with
-//! `[monte_carlo]` draws random inputs; `[[variable]]`, `[[objective]]`,
+//! `[monte_carlo]` draws random inputs; `[monte_carlo]` without `[[dispersion]]`
+//! draws the launch scatter of the scenario's own `[dispersion]` table
+//! ([`netcast_core::Scenario::draw`], the same draws as `netcast run --ensemble`),
+//! so that the plan and the scenario are never two mechanisms; `[[variable]]`, `[[objective]]`,
 //! `[[constraint]]` and `[optimizer]` make an optimisation plan.
 
 use crate::error::{Error, Result};
@@ -63,7 +66,9 @@ pub struct Plan {
     /// How the parameters are sampled (default: the full grid).
     #[serde(default)]
     pub sample: Option<Sample>,
-    /// Random dispersions of the inputs (Monte Carlo).
+    /// Random dispersions of the inputs (Monte Carlo). None with `[monte_carlo]`: the
+    /// launch scatter of the scenario's `[dispersion]` table, draw s of every point
+    /// being [`Scenario::draw`]`(seed, s)` of that point's scenario.
     #[serde(default)]
     pub dispersion: Vec<Dispersion>,
     /// Monte Carlo settings: how many draws, and the seed.
@@ -618,6 +623,8 @@ impl LoadedPlan {
         };
         // Monte Carlo draws: all drawn now, in run order, from the seed alone.
         let (samples, draw_keys, draws) = self.draws();
+        // Without [[dispersion]], [monte_carlo] draws the scenario's own launch scatter.
+        let table_seed = p.monte_carlo.as_ref().filter(|_| p.dispersion.is_empty()).map(|mc| mc.seed);
         let cases: Vec<Option<&Case>> = if p.case.is_empty() { vec![None] } else { p.case.iter().map(Some).collect() };
         let mut columns = Vec::new();
         if !p.case.is_empty() {
@@ -645,15 +652,23 @@ impl LoadedPlan {
                     // A value of the wrong type is a failed run later, not a plan error.
                     let _ = nominal.set(&q.key, &toml_text(v));
                 }
-                for s in 0..samples {
+                for (s, row) in draws.iter().enumerate().take(samples) {
                     let mut assignments = head.clone();
-                    for (j, key) in draw_keys.iter().enumerate() {
-                        let (d, z) = &draws[s][j];
-                        let nominal_value = get(&nominal, key).as_ref().and_then(numeric).unwrap_or(0.0);
-                        assignments.push(Assignment {
-                            key: key.clone(),
-                            value: toml::Value::Float(d.value(nominal_value, *z)),
-                        });
+                    if let Some(seed) = table_seed {
+                        // Draw s of every point is the same draw (common random numbers),
+                        // scattered about this point's nominal launch by its own table.
+                        for (key, value) in nominal.draw(seed, s).launch_inputs() {
+                            assignments.push(Assignment { key, value: toml::Value::Float(value) });
+                        }
+                    } else {
+                        for (j, key) in draw_keys.iter().enumerate() {
+                            let (d, z) = &row[j];
+                            let nominal_value = get(&nominal, key).as_ref().and_then(numeric).unwrap_or(0.0);
+                            assignments.push(Assignment {
+                                key: key.clone(),
+                                value: toml::Value::Float(d.value(nominal_value, *z)),
+                            });
+                        }
                     }
                     runs.push(RunSpec { index: runs.len(), point, assignments, overrides: overrides.clone() });
                 }
@@ -665,9 +680,14 @@ impl LoadedPlan {
 
     /// The Monte Carlo draws: `(samples, keys, draws[sample][key])`, each draw a unit
     /// variate (standard normal or uniform in [0, 1)) with its dispersion.
-    fn draws(&self) -> (usize, Vec<String>, Vec<Vec<(Dispersion, f64)>>) {
+    fn draws(&self) -> (usize, Vec<String>, Draws) {
         let p = &self.plan;
         let Some(mc) = &p.monte_carlo else { return (1, Vec::new(), vec![Vec::new()]) };
+        if p.dispersion.is_empty() {
+            // The scenario's [dispersion] table: drawn per point in `sweep_runs`.
+            let keys = self.base.launch_inputs().into_iter().map(|(k, _)| k).collect();
+            return (mc.samples, keys, vec![Vec::new(); mc.samples]);
+        }
         let mut keys = Vec::new();
         let mut which = Vec::new();
         for d in &p.dispersion {
@@ -694,6 +714,9 @@ impl LoadedPlan {
         (mc.samples, keys, draws)
     }
 }
+
+/// Monte Carlo draws, `[sample][key]`: each a unit variate with its dispersion.
+type Draws = Vec<Vec<(Dispersion, f64)>>;
 
 /// Expands `pilots.speed.*` into the four pilot keys.
 pub fn dispersion_keys(key: &str) -> Vec<String> {
@@ -878,6 +901,40 @@ mod tests {
         }
         let e = load("[[dispersion]]\nkey = \"pilots.speed.0\"\ndistribution = \"normal\"\nsd = 1\n").unwrap_err();
         assert!(e.to_string().contains("[monte_carlo]"));
+    }
+
+    #[test]
+    fn monte_carlo_without_dispersions_draws_the_scenarios_table() {
+        let text = "[monte_carlo]\nsamples = 3\nseed = 5\n[set]\n\"dispersion.speed_sd\" = 0.4\n\
+                    [[case]]\nname = \"both\"\n[[case]]\nname = \"calm\"\n\
+                    set = { \"dispersion.speed_sd\" = 0.0, \"dispersion.angle_sd\" = 0.0, \
+                    \"dispersion.azimuth_sd\" = 0.0, \"dispersion.mass_sd\" = 0.0, \"dispersion.delay_max\" = 0.0 }\n";
+        let p = load(text).unwrap();
+        assert_eq!(p.base.dispersion.speed_sd, 0.4);
+        let l = p.sweep_runs().unwrap();
+        assert_eq!(l.runs.len(), 6);
+        let keys: Vec<String> = p.base.launch_inputs().into_iter().map(|(k, _)| k).collect();
+        assert_eq!(keys.len(), 20);
+        assert_eq!(l.dispersion_columns, keys);
+        assert_eq!(&l.columns[1..], &keys[..]);
+        for s in 0..3 {
+            // Draw s of the first case is the scenario's own draw s ...
+            let want = p.base.draw(5, s).launch_inputs();
+            let got: Vec<(String, f64)> =
+                l.runs[s].assignments[1..].iter().map(|a| (a.key.clone(), numeric(&a.value).unwrap())).collect();
+            assert_eq!(got, want);
+            // ... and the case without scatter flies the nominal launch.
+            let calm: Vec<f64> = l.runs[3 + s].assignments[1..].iter().map(|a| numeric(&a.value).unwrap()).collect();
+            let nominal: Vec<f64> = p.base.launch_inputs().into_iter().map(|(_, v)| v).collect();
+            assert_eq!(calm, nominal);
+        }
+        assert_ne!(l.runs[0].assignments, l.runs[1].assignments);
+        // A plan's own [[dispersion]] replaces the table: only its keys are drawn.
+        let own = load(&format!("{text}[[dispersion]]\nkey = \"pilots.speed.1\"\ndistribution = \"normal\"\nsd = 1\n"))
+            .unwrap()
+            .sweep_runs()
+            .unwrap();
+        assert_eq!(own.dispersion_columns, vec!["pilots.speed.1"]);
     }
 
     #[test]

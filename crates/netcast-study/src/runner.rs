@@ -468,8 +468,8 @@ fn sweep_figures(dir: &Path, info: &StudyInfo, records: &[RunRecord]) -> Result<
     if let Some((xk, xs, yk, ys)) = &info.grid2 {
         for m in &info.metrics {
             let mut values = vec![vec![None; ys.len()]; xs.len()];
-            for i in 0..xs.len() {
-                for j in 0..ys.len() {
+            for (i, row) in values.iter_mut().enumerate() {
+                for (j, cell) in row.iter_mut().enumerate() {
                     let point = i * ys.len() + j;
                     let v: Vec<f64> = records
                         .iter()
@@ -477,7 +477,7 @@ fn sweep_figures(dir: &Path, info: &StudyInfo, records: &[RunRecord]) -> Result<
                         .filter_map(|r| r.metric(m))
                         .collect();
                     if !v.is_empty() {
-                        values[i][j] = Some(v.iter().sum::<f64>() / v.len() as f64);
+                        *cell = Some(v.iter().sum::<f64>() / v.len() as f64);
                     }
                 }
             }

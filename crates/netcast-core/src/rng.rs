@@ -1,6 +1,8 @@
-//! A small seeded random number generator that the studies can rely on:
-//! xoshiro256** (Blackman and Vigna) seeded through SplitMix64. Its output is
-//! fixed by its seed alone, on every platform and thread count.
+//! The one seeded random number generator of netcast: xoshiro256** (Blackman and
+//! Vigna) seeded through SplitMix64. Its output is fixed by its seed alone, on every
+//! platform and thread count. The launch scatter of an ensemble
+//! ([`crate::Scenario::draw`]) and the design studies (`netcast-study`, which
+//! re-exports this module) both draw from it.
 
 /// SplitMix64: used to expand a 64-bit seed into xoshiro's state.
 #[derive(Clone, Debug)]
@@ -20,7 +22,7 @@ impl SplitMix64 {
 /// xoshiro256**, a fast generator of good statistical quality.
 ///
 /// ```
-/// use netcast_study::rng::Rng;
+/// use netcast_core::rng::Rng;
 /// let mut a = Rng::new(7);
 /// let mut b = Rng::new(7);
 /// assert_eq!(a.next_u64(), b.next_u64());
@@ -38,6 +40,24 @@ impl Rng {
         let mut sm = SplitMix64(seed);
         let s = [sm.next_u64(), sm.next_u64(), sm.next_u64(), sm.next_u64()];
         Rng { s }
+    }
+
+    /// Generator number `stream` of the family of `seed`: a generator of its own,
+    /// fixed by the pair alone, so that flight k of an ensemble draws the same numbers
+    /// whichever flights are drawn before it, on any thread. Within one seed, two
+    /// streams never share a state: the key `SplitMix64(SplitMix64(seed) ^ stream)`
+    /// is a bijection of `stream`, and seeds the generator as [`Rng::new`] does.
+    ///
+    /// ```
+    /// use netcast_core::rng::Rng;
+    /// let mut a = Rng::stream(7, 3);
+    /// let mut b = Rng::stream(7, 3);
+    /// assert_eq!(a.next_u64(), b.next_u64());
+    /// assert_ne!(Rng::stream(7, 3).next_u64(), Rng::stream(7, 4).next_u64());
+    /// ```
+    pub fn stream(seed: u64, stream: u64) -> Rng {
+        let family = SplitMix64(seed).next_u64();
+        Rng::new(SplitMix64(family ^ stream).next_u64())
     }
 
     /// The next 64-bit output.
@@ -113,6 +133,26 @@ mod tests {
         assert!((su / n - 0.5).abs() < 0.005);
         assert!((sn / n).abs() < 0.01);
         assert!((sn2 / n - 1.0).abs() < 0.01);
+    }
+
+    #[test]
+    fn streams_are_fixed_by_seed_and_number_and_differ() {
+        let first = |seed, k| Rng::stream(seed, k).next_u64();
+        assert_eq!(first(5, 9), first(5, 9));
+        let mut seen: Vec<u64> = (0..1000).map(|k| first(5, k)).collect();
+        seen.sort_unstable();
+        seen.dedup();
+        assert_eq!(seen.len(), 1000, "two streams of one seed start alike");
+        assert_ne!(first(5, 0), first(6, 0));
+        // Neighbouring streams are not correlated: the mean product of their
+        // uniforms is that of independent ones (1/4; the sd of this mean is 0.0016).
+        let n = 20_000;
+        let mut sum = 0.0;
+        for k in 0..n {
+            let (mut a, mut b) = (Rng::stream(1, k), Rng::stream(1, k + 1));
+            sum += a.uniform() * b.uniform();
+        }
+        assert!((sum / n as f64 - 0.25).abs() < 0.0064, "{}", sum / n as f64);
     }
 
     #[test]
