@@ -86,6 +86,7 @@ pub fn batch_key(s: &Scenario) -> Option<String> {
     let mut shared = s.clone();
     // What the lanes carry (LaneParams and the per-lane run settings).
     shared.pilots = Default::default();
+    shared.dispersion = Default::default(); // already drawn into the pilots
     shared.belts.force = 0.0;
     shared.belts.l1_fraction = 0.0;
     shared.belts.l2_fraction = 0.0;
