@@ -323,3 +323,44 @@ fn bad_ensemble_arguments_name_the_option_and_what_is_allowed() {
     );
     assert!(!Path::new(never).exists());
 }
+
+#[test]
+fn a_plans_monte_carlo_without_dispersions_flies_the_same_draws_as_run_ensemble() {
+    let tmp = tempfile::tempdir().unwrap();
+    let plan = tmp.path().join("mc.toml");
+    std::fs::write(
+        &plan,
+        "metrics = [\"max_area_m2\"]\n[set]\nduration = 0.2\n\"net.nodes_per_edge\" = 4\n[monte_carlo]\nsamples = 3\nseed = 2\n",
+    )
+    .unwrap();
+    let sweep = tmp.path().join("sweep");
+    netcast().args(["sweep", plan.to_str().unwrap(), "--quiet", "--out", sweep.to_str().unwrap()]).assert().success();
+    let run = tmp.path().join("run");
+    netcast()
+        .args([
+            "run",
+            "--quiet",
+            "--ensemble",
+            "3",
+            "--seed",
+            "2",
+            "--set",
+            "duration=0.2",
+            "--set",
+            "net.nodes_per_edge=4",
+        ])
+        .args(["--out", run.to_str().unwrap()])
+        .assert()
+        .success();
+    let (sh, srows) = flights(&sweep.join("results.csv"));
+    let (fh, frows) = flights(&run.join("flights.csv"));
+    assert_eq!(sh[1..21], fh[1..21]);
+    let (sa, fa) =
+        (sh.iter().position(|h| h == "max_area_m2").unwrap(), fh.iter().position(|h| h == "max_area_m2").unwrap());
+    assert_eq!(srows.len(), 3);
+    for (s, f) in srows.iter().zip(&frows) {
+        let num = |r: &[String]| r.iter().map(|x| x.parse::<f64>().unwrap()).collect::<Vec<_>>();
+        assert_eq!(num(&s[1..21]), num(&f[1..21]), "the sweep's draw differs from the ensemble's");
+        assert_eq!(s[sa].parse::<f64>().unwrap(), f[fa].parse::<f64>().unwrap());
+    }
+}

@@ -105,7 +105,7 @@ pub fn metrics_table(e: &Ensemble) -> String {
 /// higher, and the verdict.
 pub fn difference_table(ensembles: &[Ensemble], reference: &Ensemble) -> String {
     let mut s = format!(
-        "| case - {0} | metric | mean difference | 95 % CI | sd of the differences | draws higher | verdict |\n\
+        "| case - {0} | metric | mean difference | 95 % CI | sd of the differences | higher in | verdict |\n\
          | --- | --- | ---: | --- | ---: | ---: | --- |\n",
         reference.name
     );
@@ -115,13 +115,13 @@ pub fn difference_table(ensembles: &[Ensemble], reference: &Ensemble) -> String 
             let st = &d.stats;
             let _ = writeln!(
                 s,
-                "| {} | {title} | {:+.digits$} | [{:+.digits$}, {:+.digits$}] | {:.digits$} | {:.0} % of {} | {} |",
+                "| {} | {title} | {:+.digits$} | [{:+.digits$}, {:+.digits$}] | {:.digits$} | {} of {} draws | {} |",
                 e.name,
                 st.mean,
                 st.ci95[0],
                 st.ci95[1],
                 st.sd,
-                100.0 * d.above_zero,
+                (d.above_zero * st.n as f64).round(),
                 st.n,
                 d.verdict()
             );
@@ -153,14 +153,14 @@ pub fn answers(ensembles: &[Ensemble], reference: &Ensemble) -> String {
         };
         let _ = writeln!(
             s,
-            "- **{}**: effective working time {:+.3} s [{:+.3}, {:+.3}] against {}, {}{scatter} ({:.0} % of {} draws longer).",
+            "- **{}**: effective working time {:+.3} s [{:+.3}, {:+.3}] against {}, {}{scatter} (longer in {} of {} draws).",
             e.name,
             st.mean,
             st.ci95[0],
             st.ci95[1],
             reference.name,
             better,
-            100.0 * d.above_zero,
+            (d.above_zero * st.n as f64).round(),
             st.n
         );
     }
