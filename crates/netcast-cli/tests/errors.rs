@@ -66,6 +66,13 @@ fn masses() {
 }
 
 #[test]
+fn launch_scatter() {
+    bad_file("[dispersion]\nangle_sd = -1.0\n", &["2:12", "`dispersion.angle_sd`", "[0, 90]"]);
+    bad_file("[dispersion]\nspeed_sd = nan\n", &["2:12", "`dispersion.speed_sd`", "NaN"]);
+    bad_file("[dispersion]\nmass_sdd = 0.1\n", &["2:1", "key `dispersion.mass_sdd`", "unknown field"]);
+}
+
+#[test]
 fn geometry() {
     bad_file("[net]\nnodes_per_edge = 1\n", &["2:18", "`net.nodes_per_edge`", "2..=1000"]);
     bad_file("[net]\nfold_factor = 1.0\n", &["2:15", "`net.fold_factor`", "(0, 1)"]);
