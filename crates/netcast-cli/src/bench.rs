@@ -198,8 +198,7 @@ pub fn paper_comparison_wall(lanes: Lanes) -> Result<f64, netcast_core::SimError
 fn ensemble_flights(flights: usize, duration: f64) -> Vec<Scenario> {
     (0..flights)
         .map(|i| {
-            let mut s = Scenario::default();
-            s.duration = duration;
+            let mut s = Scenario { duration, ..Scenario::default() };
             s.pilots.speed[i % 4] += 1e-4 * (i / 4 + 1) as f64;
             s
         })

@@ -946,8 +946,7 @@ mod tests {
     /// there too, or the next step's work integrals use a stale velocity.
     #[test]
     fn start_velocities_follow_the_state_through_a_pilot_firing() {
-        let mut s = Scenario::default();
-        s.duration = 0.02;
+        let mut s = Scenario { duration: 0.02, ..Scenario::default() };
         s.pilots.delay = [0.01, 0.0, 0.0, 0.0];
         s.environment.kind = EnvironmentKind::Ground;
         let mut sim = Simulation::new(&s).unwrap();
