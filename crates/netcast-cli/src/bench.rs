@@ -16,6 +16,7 @@
 //! median of the per-round ratios: the two are measured in the same minutes.
 
 use netcast_core::batch::{self, Lanes};
+use netcast_core::lane::F64x;
 use netcast_core::{Scenario, Simulation};
 use serde::Serialize;
 use std::alloc::{GlobalAlloc, Layout, System};
@@ -120,8 +121,24 @@ pub struct EnsembleResult {
     pub solo_flights_per_s: f64,
     /// Median over the rounds of the batched against the solo rate, paired in each round.
     pub batch_speedup: f64,
-    /// Wall time per segment-step per flight, batched, ns (median).
+    /// Core time (wall time x threads) per segment-step per flight, batched, ns (median).
     pub ns_per_segment_step_per_flight: f64,
+    /// Peak heap of a batch of 8 reference flights (8 lanes), built and stepped,
+    /// per node and per flight, bytes.
+    pub batch_of_8_bytes_per_node_per_flight: f64,
+}
+
+/// Peak heap of a batch of 8 of the `flights` (8 lanes) while it is built and
+/// stepped, per node and per flight, bytes.
+fn batch_memory(flights: &[Scenario]) -> Result<f64, netcast_core::SimError> {
+    let eight: Vec<Scenario> = flights.iter().cycle().take(8).cloned().collect();
+    let base = reset_peak();
+    let mut sim = Simulation::<F64x<8>>::batch(&eight)?;
+    for _ in 0..200 {
+        sim.step()?;
+    }
+    let peak = (peak() - base).max(0) as f64;
+    Ok(peak / (sim.model().node_count as f64 * 8.0))
 }
 
 /// The whole benchmark.
@@ -260,6 +277,7 @@ pub fn run(o: &Options) -> Result<BenchResult, netcast_core::SimError> {
     let mut walls = Vec::new();
     let flights = ensemble_flights(o.ensemble_flights, o.ensemble_duration);
     let (mut batched, mut solo, mut paired, mut per_seg) = (Vec::new(), Vec::new(), Vec::new(), Vec::new());
+    let batch_bytes = if flights.is_empty() { 0.0 } else { batch_memory(&flights)? };
     let segment_steps = if flights.is_empty() {
         0.0
     } else {
@@ -325,6 +343,7 @@ pub fn run(o: &Options) -> Result<BenchResult, netcast_core::SimError> {
             solo_flights_per_s: median(&solo),
             batch_speedup: median(&paired),
             ns_per_segment_step_per_flight: median(&per_seg),
+            batch_of_8_bytes_per_node_per_flight: batch_bytes,
         }),
     })
 }
@@ -362,8 +381,16 @@ pub fn table(r: &BenchResult) -> String {
     }
     if let Some(e) = &r.ensemble {
         out += &format!(
-            "ensemble: {} flights of {} s at {} lanes on {} threads: {:.2} flights/s, alone {:.2} flights/s, batched {:.2}x; {:.2} ns per segment-step per flight (core time)\n",
-            e.flights, e.flight_duration_s, e.lanes, e.threads, e.flights_per_s, e.solo_flights_per_s, e.batch_speedup, e.ns_per_segment_step_per_flight
+            "ensemble: {} flights of {} s at {} lanes on {} threads: {:.2} flights/s, alone {:.2} flights/s, batched {:.2}x; {:.2} ns per segment-step per flight (core time); a batch of 8 holds {:.0} bytes per node per flight\n",
+            e.flights,
+            e.flight_duration_s,
+            e.lanes,
+            e.threads,
+            e.flights_per_s,
+            e.solo_flights_per_s,
+            e.batch_speedup,
+            e.ns_per_segment_step_per_flight,
+            e.batch_of_8_bytes_per_node_per_flight
         );
     }
     if r.paper_comparison_wall_s.is_finite() {

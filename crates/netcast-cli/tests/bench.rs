@@ -11,7 +11,19 @@ fn bench(args: &[&str]) -> Value {
 
 #[test]
 fn json_has_the_keys_and_consistent_figures() {
-    let v = bench(&["--json", "--sizes", "10,20", "--seconds", "0.05", "--no-paper", "--rounds", "3"]);
+    let v = bench(&[
+        "--json",
+        "--sizes",
+        "10,20",
+        "--seconds",
+        "0.05",
+        "--no-paper",
+        "--rounds",
+        "3",
+        "--ensemble-flights",
+        "0",
+    ]);
+    assert!(v["ensemble"].is_null(), "no ensemble was asked for");
     assert!(v["paper_comparison_wall_s"].is_null(), "no paper comparison was asked for");
     assert_eq!(v["rounds"], 3);
     let sizes = v["sizes"].as_array().unwrap();
@@ -55,9 +67,65 @@ fn json_has_the_keys_and_consistent_figures() {
 
 #[test]
 fn memory_count_is_exact_and_speedup_is_reported_when_asked() {
-    let a = bench(&["--json", "--sizes", "10", "--seconds", "0.05", "--no-paper", "--against-one-thread"]);
-    let b = bench(&["--json", "--sizes", "10", "--seconds", "0.05", "--no-paper", "--threads", "1"]);
+    let a = bench(&[
+        "--json",
+        "--sizes",
+        "10",
+        "--seconds",
+        "0.05",
+        "--no-paper",
+        "--against-one-thread",
+        "--ensemble-flights",
+        "0",
+    ]);
+    let b = bench(&[
+        "--json",
+        "--sizes",
+        "10",
+        "--seconds",
+        "0.05",
+        "--no-paper",
+        "--threads",
+        "1",
+        "--ensemble-flights",
+        "0",
+    ]);
     // The same simulation holds the same bytes, whatever else the process does.
     assert_eq!(a["sizes"][0]["peak_memory_bytes"], b["sizes"][0]["peak_memory_bytes"]);
     assert!(a["sizes"][0]["speedup_vs_one_thread"].as_f64().unwrap() > 0.0);
+}
+
+/// The ensemble object: its keys, the speed-up as the ratio of the two rates, and
+/// the memory target of a batch of 8 flights.
+#[test]
+fn ensemble_object_has_its_keys_and_a_batch_of_8_under_300_bytes_per_node_per_flight() {
+    let v = bench(&[
+        "--json",
+        "--sizes",
+        "10",
+        "--seconds",
+        "0.02",
+        "--no-paper",
+        "--ensemble-flights",
+        "8",
+        "--ensemble-duration",
+        "0.02",
+        "--lanes",
+        "8",
+        "--rounds",
+        "1",
+    ]);
+    let e = &v["ensemble"];
+    for key in
+        ["lanes", "flights", "flight_duration_s", "threads", "flights_per_s", "solo_flights_per_s", "batch_speedup"]
+    {
+        assert!(e[key].is_number(), "ensemble.{key} missing or not a number");
+    }
+    assert_eq!(e["lanes"], 8);
+    assert_eq!(e["flights"], 8);
+    let f = |k: &str| e[k].as_f64().unwrap();
+    // One round: the speed-up is the ratio of the two rates of that round.
+    assert!((f("batch_speedup") / (f("flights_per_s") / f("solo_flights_per_s")) - 1.0).abs() < 1e-12);
+    let b = f("batch_of_8_bytes_per_node_per_flight");
+    assert!(b > 100.0 && b < 300.0, "{b} bytes per node per flight");
 }
