@@ -16,6 +16,14 @@
 //! Branches on data become masks: [`Real::select`] picks per lane, and the scalar
 //! `f64` path runs the same select (on a `bool`).
 //!
+//! # Instruction sets
+//! [`F64x`] is plain arrays; the compiler turns its lane loops into vector
+//! instructions. The step's hot loops (the link pass, the Verlet kicks, the
+//! energy-budget pass) are compiled twice, for the target's baseline (SSE2 on
+//! x86-64: 2 lanes a register) and for AVX2 (4 lanes a register), and the CPU picks
+//! one at run time (the `multiversion` crate), so one release binary runs on any
+//! x86-64 and on other architectures. Every version computes the same bits.
+//!
 //! ```
 //! use netcast_core::lane::{F64x, Real};
 //! let a = F64x::<4>::from_fn(|k| k as f64);

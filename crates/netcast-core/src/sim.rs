@@ -547,22 +547,9 @@ impl<R: Real> Simulation<R> {
             model,
             &mut self.previous_velocity,
             |r, v0| {
-                // The net's nodes first, with the centre of mass in the same loop (its
-                // sums and the damping sum run side by side), then the tether's.
-                let (mut d, mut m, mut p) = (R::splat(0.0), R::splat(0.0), R::V3::ZERO);
                 let split = n_net.clamp(r.start, r.end) - r.start;
                 let (d0, d1, v1) = (&old.damping_force[r.clone()], &new.damping_force[r.clone()], &v1[r.clone()]);
-                let (first, x) = (r.start, &position[r]);
-                for (i, v0) in v0.iter_mut().enumerate() {
-                    d -= qr * (d0[i] + d1[i]).dot(*v0 + v1[i]);
-                    *v0 = v1[i];
-                    if i < split {
-                        let mass = lanes.mass(model, first + i);
-                        m += mass;
-                        p += x[i] * mass;
-                    }
-                }
-                (d, (m, p))
+                budget_pass::<R>(model, lanes, r.start, split, qr, v0, d0, d1, v1, &position[r])
             },
             |a, b| (a.0 + b.0, (a.1 .0 + b.1 .0, a.1 .1 + b.1 .1)),
         );
@@ -912,6 +899,38 @@ impl<R: Real> Simulation<R> {
             segments: self.model.links.len(),
         }
     }
+}
+
+/// One pass over the nodes from `first` on (`v0` holds their velocities at the
+/// start of the step, `v1` at its end): the damping work `-q sum (d0 + d1).(v0 + v1)`,
+/// and over the first `split` of them (the net's nodes) the mass and the moment
+/// `sum m x` for the centre of mass; `v0` is left holding `v1` for the next step.
+/// The damping sum and the centre-of-mass sums run side by side in one loop.
+#[allow(clippy::too_many_arguments, clippy::type_complexity)]
+#[multiversion::multiversion(targets("x86_64+avx2"))]
+fn budget_pass<R: Real>(
+    model: &Model,
+    lanes: &LaneParams<R>,
+    first: usize,
+    split: usize,
+    q: R,
+    v0: &mut [R::V3],
+    d0: &[R::V3],
+    d1: &[R::V3],
+    v1: &[R::V3],
+    x: &[R::V3],
+) -> (R, (R, R::V3)) {
+    let (mut d, mut m, mut p) = (R::splat(0.0), R::splat(0.0), R::V3::ZERO);
+    for (i, v0) in v0.iter_mut().enumerate() {
+        d -= q * (d0[i] + d1[i]).dot(*v0 + v1[i]);
+        *v0 = v1[i];
+        if i < split {
+            let mass = lanes.mass(model, first + i);
+            m += mass;
+            p += x[i] * mass;
+        }
+    }
+    (d, (m, p))
 }
 
 /// The lane mask of `flags` (the first `R::LANES`).

@@ -208,11 +208,6 @@ fn fly_chunk(scenarios: &[Scenario], lanes: Lanes) -> Vec<Outcome> {
     }
 }
 
-/// Flights flown together between two stores of the finished records: enough
-/// for full batches on every thread, few enough that an interrupted study loses
-/// little.
-const CHUNK_FLIGHTS_PER_THREAD: usize = 16;
-
 /// Runs the specs that `runs` does not hold yet, through the batch engine,
 /// storing the records of each chunk as it ends; returns every spec's record in
 /// spec order, and how many were reused.
@@ -252,7 +247,9 @@ pub(crate) fn execute(
         .num_threads(opts.threads.unwrap_or(0))
         .build()
         .map_err(|e| Error::Mismatch(format!("cannot start the worker threads: {e}")))?;
-    let chunk = CHUNK_FLIGHTS_PER_THREAD * pool.current_num_threads().max(1);
+    // Flown together between two stores of the finished records: one full batch
+    // per thread, so that an interrupted study loses at most one batch a thread.
+    let chunk = opts.lanes.width() * pool.current_num_threads().max(1);
     let ran = pending.len();
     for ks in pending.chunks(chunk) {
         let start = Instant::now();

@@ -113,7 +113,7 @@ impl<R: Real> Evaluation<R> {
 /// the links of `range`.
 /// Returns the largest tension in each class.
 #[allow(clippy::too_many_arguments)]
-#[inline(always)]
+#[multiversion::multiversion(targets("x86_64+avx2"))]
 fn add_links<R: Real>(
     links: &LinkSet,
     range: (u32, u32),

@@ -43,18 +43,9 @@ impl<R: Real> TimeStepper<R> for VelocityVerlet<R> {
         self.predicted.resize(n, R::V3::ZERO);
         let (half, dt_r) = (R::splat(0.5 * dt), R::splat(dt));
         let first = |x: &mut [R::V3], v: &mut [R::V3], p: &mut [R::V3], f: &[R::V3], im: &[R]| {
-            for ((((x, v), p), f), &im) in x.iter_mut().zip(v.iter_mut()).zip(p.iter_mut()).zip(f).zip(im) {
-                let a = *f * im;
-                *v += a * half;
-                *x += *v * dt_r;
-                *p = *v + a * half;
-            }
+            first_kick::<R>(x, v, p, f, im, half, dt_r)
         };
-        let last = |v: &mut [R::V3], f: &[R::V3], im: &[R]| {
-            for ((v, f), &im) in v.iter_mut().zip(f).zip(im) {
-                *v += *f * (im * half);
-            }
-        };
+        let last = |v: &mut [R::V3], f: &[R::V3], im: &[R]| last_kick::<R>(v, f, im, half);
         // The first kick, the drift and the prediction run block by block, each block
         // then evaluating its interior links at once (one parallel pass, not two):
         // a block's links touch only its own nodes, and the kick is element-wise, so
@@ -112,5 +103,25 @@ impl<R: Real> TimeStepper<R> for VelocityVerlet<R> {
     }
     fn name(&self) -> &'static str {
         "verlet"
+    }
+}
+
+/// The first kick, the drift and the prediction of velocity Verlet over some nodes:
+/// `v += a dt/2`, `x += v dt`, `p = v + a dt/2` with `a = F m^-1`.
+#[multiversion::multiversion(targets("x86_64+avx2"))]
+fn first_kick<R: Real>(x: &mut [R::V3], v: &mut [R::V3], p: &mut [R::V3], f: &[R::V3], im: &[R], half: R, dt: R) {
+    for ((((x, v), p), f), &im) in x.iter_mut().zip(v.iter_mut()).zip(p.iter_mut()).zip(f).zip(im) {
+        let a = *f * im;
+        *v += a * half;
+        *x += *v * dt;
+        *p = *v + a * half;
+    }
+}
+
+/// The last kick of velocity Verlet over some nodes: `v += F (m^-1 dt/2)`.
+#[multiversion::multiversion(targets("x86_64+avx2"))]
+fn last_kick<R: Real>(v: &mut [R::V3], f: &[R::V3], im: &[R], half: R) {
+    for ((v, f), &im) in v.iter_mut().zip(f).zip(im) {
+        *v += *f * (im * half);
     }
 }
