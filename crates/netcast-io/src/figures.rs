@@ -13,6 +13,7 @@ use glam::DVec3;
 use netcast_core::ThreadClass;
 use plotters::coord::types::RangedCoordf64;
 use plotters::coord::Shift;
+use plotters::element::DashedPathElement;
 use plotters::prelude::*;
 use plotters::style::{register_font, FontStyle};
 use std::path::Path;
@@ -236,7 +237,7 @@ where
         chart
             .draw_series(DashedLineSeries::new(vec![(x0, t), (x1, t)], 12, 6, BLACK.stroke_width(2)))?
             .label(format!("effective working: {:.0}% of design area ({t:.0} m²)", frac * 100.0))
-            .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 24, y)], BLACK.stroke_width(2)));
+            .legend(|(x, y)| DashedPathElement::new(vec![(x, y), (x + 24, y)], 7, 4, BLACK.stroke_width(2)));
     }
     legend(&mut chart, SeriesLabelPosition::UpperRight, 18)?;
     Ok(())
@@ -285,7 +286,7 @@ where
         chart
             .draw_series(DashedLineSeries::new(vec![(0.0, e0), (t1, e0)], 10, 6, BLACK.stroke_width(2)))?
             .label("initial energy E0")
-            .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 18, y)], BLACK.stroke_width(2)));
+            .legend(|(x, y)| DashedPathElement::new(vec![(x, y), (x + 18, y)], 5, 3, BLACK.stroke_width(2)));
         legend(&mut chart, SeriesLabelPosition::LowerRight, 14)?;
     }
     Ok(())
@@ -564,7 +565,7 @@ where
         chart
             .draw_series(DashedLineSeries::new(vec![(0.0, t), (t1, t)], 12, 6, BLACK.stroke_width(2)))?
             .label(format!("effective working: {:.0}% of design area ({t:.0} m²)", frac * 100.0))
-            .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 24, y)], BLACK.stroke_width(2)));
+            .legend(|(x, y)| DashedPathElement::new(vec![(x, y), (x + 24, y)], 7, 4, BLACK.stroke_width(2)));
         legend(&mut chart, SeriesLabelPosition::UpperRight, if one { 18 } else { 14 })?;
     }
     Ok(())
@@ -652,8 +653,9 @@ where
                 let line =
                     chart.draw_series(DashedLineSeries::new(vec![(q, 0.0), (q, top)], 8, 5, BLACK.stroke_width(1)))?;
                 if i == 0 {
-                    line.label(format!("5 % and 95 %: {} and {}", short(s.p05), short(s.p95)))
-                        .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 18, y)], BLACK.stroke_width(1)));
+                    line.label(format!("5 % and 95 %: {} and {}", short(s.p05), short(s.p95))).legend(|(x, y)| {
+                        DashedPathElement::new(vec![(x, y), (x + 18, y)], 5, 3, BLACK.stroke_width(1))
+                    });
                 }
             }
         }
