@@ -423,17 +423,9 @@ pub fn write_results(path: &Path, info: &StudyInfo, records: &[RunRecord]) -> Re
     write_atomic(path, &bytes)
 }
 
-/// Quantile `q` of sorted values, linear between order statistics (NumPy's default).
-pub fn quantile(sorted: &[f64], q: f64) -> f64 {
-    let n = sorted.len();
-    if n == 0 {
-        return f64::NAN;
-    }
-    let h = (n - 1) as f64 * q;
-    let lo = h.floor() as usize;
-    let hi = (lo + 1).min(n - 1);
-    sorted[lo] + (h - lo as f64) * (sorted[hi] - sorted[lo])
-}
+/// Quantile `q` of sorted values, linear between order statistics: the one
+/// definition, shared with the ensembles.
+pub use netcast_io::ensemble::quantile;
 
 /// The quantiles reported: p05, p25, p50, p75, p95.
 pub const QUANTILES: [(&str, f64); 5] = [("p05", 0.05), ("p25", 0.25), ("p50", 0.5), ("p75", 0.75), ("p95", 0.95)];
