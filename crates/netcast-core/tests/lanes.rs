@@ -88,3 +88,27 @@ fn a_failing_lane_does_not_disturb_its_batch() {
         assert_eq!(batch[i].as_ref().unwrap().summary, alone[i].as_ref().unwrap().summary, "flight {i}");
     }
 }
+
+/// The other code paths that run per lane: the RK4 stages, and the environments'
+/// forces (ground gravity and drag with its zero-length masks, orbital CW terms).
+#[test]
+fn rk4_ground_and_orbit_give_the_same_bits_alone_and_in_batches() {
+    use netcast_core::scenario::{EnvironmentKind, IntegratorKind};
+    let setups: [(&str, fn(&mut Scenario)); 3] = [
+        ("rk4", |s| s.integrator.kind = IntegratorKind::Rk4),
+        ("ground", |s| s.environment.kind = EnvironmentKind::Ground),
+        ("orbit", |s| s.environment.kind = EnvironmentKind::Orbit),
+    ];
+    for (name, setup) in setups {
+        let mut s = dispersed(4, 0.06);
+        for x in &mut s {
+            setup(x);
+        }
+        let alone = flown(&s, 1, 1);
+        assert_same(&alone, &flown(&s, 4, 1), &format!("{name}, 4 lanes"));
+        let w: Vec<f64> = alone.iter().map(|r| r.as_ref().unwrap().summary.energy.environment_work_j).collect();
+        if name != "rk4" {
+            assert!(w.iter().all(|&w| w != 0.0), "{name}: the environment does work: {w:?}");
+        }
+    }
+}
