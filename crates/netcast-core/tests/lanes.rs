@@ -94,7 +94,8 @@ fn a_failing_lane_does_not_disturb_its_batch() {
 #[test]
 fn rk4_ground_and_orbit_give_the_same_bits_alone_and_in_batches() {
     use netcast_core::scenario::{EnvironmentKind, IntegratorKind};
-    let setups: [(&str, fn(&mut Scenario)); 3] = [
+    type Setup = (&'static str, fn(&mut Scenario));
+    let setups: [Setup; 3] = [
         ("rk4", |s| s.integrator.kind = IntegratorKind::Rk4),
         ("ground", |s| s.environment.kind = EnvironmentKind::Ground),
         ("orbit", |s| s.environment.kind = EnvironmentKind::Orbit),
