@@ -121,3 +121,34 @@ fn bad_arguments_are_usage_errors() {
     let out = netcast().args(["frobnicate"]).output().unwrap();
     assert_eq!(out.status.code(), Some(2));
 }
+
+/// A step far above the stable step blows up; the message names the model's stable
+/// step and the automatic step, and the step it suggests runs (issue 16, item 1).
+#[test]
+fn blow_up_hint_suggests_a_step_that_runs() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("blow");
+    let o = out.to_str().unwrap();
+    let run = |dt: &str| {
+        netcast()
+            .args(["run", "--quiet", "--set", &format!("integrator.dt={dt}"), "--set", "duration=0.3", "--out", o])
+            .output()
+            .unwrap()
+    };
+    let first = run("1e-3");
+    let err = String::from_utf8_lossy(&first.stderr).to_string();
+    assert_eq!(first.status.code(), Some(1), "{err}");
+    assert!(err.contains("stable step is 1.04"), "the stable step of the reference (1.04e-4 s): {err}");
+    assert!(err.contains("automatic step"), "{err}");
+    assert!(err.contains("integrator.dt = 0"), "{err}");
+    let tail = err.split("try integrator.dt = ").nth(1).unwrap_or_else(|| panic!("no suggested step: {err}"));
+    let suggested: f64 = tail.split(|c: char| c == ',' || c.is_whitespace()).next().unwrap().parse().unwrap();
+    assert!(suggested < 1.04e-4, "the suggested step {suggested:e} is below the stable step");
+    let second = run(&format!("{suggested:e}"));
+    assert!(
+        second.status.success(),
+        "the suggested step {suggested:e} fails: {}",
+        String::from_utf8_lossy(&second.stderr)
+    );
+    assert!(out.join("summary.json").exists() || out.is_dir());
+}

@@ -35,7 +35,7 @@ pub enum SimError {
     #[error(transparent)]
     Scenario(#[from] ScenarioError),
     /// A position or velocity became NaN or infinite.
-    #[error("the state became non-finite at t = {time_s:.6} s, first at {element}; the step {dt_s:.3e} s is too large: try integrator.dt = {suggested_dt_s:.3e}")]
+    #[error("the state became non-finite at t = {time_s:.6} s, first at {element}; the step {dt_s:.3e} s is too large (the model's stable step is {stable_dt_s:.3e} s at safety 1, the automatic step {auto_dt_s:.3e} s): try integrator.dt = {suggested_dt_s:.3e}, or integrator.dt = 0 for the automatic step")]
     NonFinite {
         /// Simulated time, s.
         time_s: f64,
@@ -43,11 +43,16 @@ pub enum SimError {
         element: String,
         /// The step in use, s.
         dt_s: f64,
-        /// A step to try, s.
+        /// The model's stable step at safety 1 ([`Model::stable_step`]), s.
+        stable_dt_s: f64,
+        /// The automatic step at the scenario's safety (`integrator.dt = 0`), s.
+        auto_dt_s: f64,
+        /// A step to try, s: the automatic step, or half the step in use when that
+        /// is already at or below the automatic step.
         suggested_dt_s: f64,
     },
     /// The energy budget stopped closing.
-    #[error("the energy budget broke at t = {time_s:.6} s: closure error {closure_rel:.3e} of the initial energy exceeds integrator.max_energy_error = {bound:.3e}; most strained: {element}; try integrator.dt = {suggested_dt_s:.3e}")]
+    #[error("the energy budget broke at t = {time_s:.6} s: closure error {closure_rel:.3e} of the initial energy exceeds integrator.max_energy_error = {bound:.3e}; most strained: {element}; the step is {dt_s:.3e} s (the model's stable step is {stable_dt_s:.3e} s at safety 1, the automatic step {auto_dt_s:.3e} s): try integrator.dt = {suggested_dt_s:.3e}, or integrator.dt = 0 for the automatic step")]
     EnergyBudget {
         /// Simulated time, s.
         time_s: f64,
@@ -57,7 +62,14 @@ pub enum SimError {
         bound: f64,
         /// The most strained element.
         element: String,
-        /// A step to try, s.
+        /// The step in use, s.
+        dt_s: f64,
+        /// The model's stable step at safety 1 ([`Model::stable_step`]), s.
+        stable_dt_s: f64,
+        /// The automatic step at the scenario's safety (`integrator.dt = 0`), s.
+        auto_dt_s: f64,
+        /// A step to try, s: the automatic step, or half the step in use when that
+        /// is already at or below the automatic step.
         suggested_dt_s: f64,
     },
 }
@@ -679,12 +691,31 @@ impl<R: Real> Simulation<R> {
         let i = (0..self.model.node_count)
             .find(|&i| !self.state.position[i].lane(k).is_finite() || !self.state.velocity[i].lane(k).is_finite())
             .unwrap_or(0);
+        let (stable_dt_s, auto_dt_s, suggested_dt_s) = self.step_hint(k);
         SimError::NonFinite {
             time_s: self.state.time,
             element: self.model.kind(i).to_string(),
             dt_s: self.dt,
-            suggested_dt_s: self.dt / 2.0,
+            stable_dt_s,
+            auto_dt_s,
+            suggested_dt_s,
         }
+    }
+
+    /// The steps a blow-up of lane `k` names: the model's stable step at safety 1,
+    /// the automatic step at the scenario's safety, and the step to try (the
+    /// automatic step, or half the step in use when that is no larger). Only the
+    /// messages use them.
+    fn step_hint(&self, k: usize) -> (f64, f64, f64) {
+        let scenario = &self.scenarios[k];
+        let own = Model::build(scenario).ok();
+        let model = own.as_ref().unwrap_or(&self.model);
+        let stable = model.stable_step(1.0);
+        let mut automatic = scenario.clone();
+        automatic.integrator.dt = 0.0;
+        let auto = Cadence::of(&automatic, model).dt;
+        let suggested = if self.dt > auto { auto } else { self.dt / 2.0 };
+        (stable, auto, suggested)
     }
 
     /// The energy budget of every lane at the committed state.
@@ -792,12 +823,16 @@ impl<R: Real> Simulation<R> {
                 self.model.kind(links.a[worst] as usize),
                 self.model.kind(links.b[worst] as usize)
             );
+            let (stable_dt_s, auto_dt_s, suggested_dt_s) = self.step_hint(k);
             return Err(SimError::EnergyBudget {
                 time_s: self.state.time,
                 closure_rel: energy.closure_rel,
                 bound,
                 element,
-                suggested_dt_s: self.dt / 2.0,
+                dt_s: self.dt,
+                stable_dt_s,
+                auto_dt_s,
+                suggested_dt_s,
             });
         }
         self.max_closure[k] = self.max_closure[k].max(energy.closure_rel.abs());

@@ -153,7 +153,7 @@ fn too_large_a_step_stops_with_an_error_naming_time_element_and_step() {
             assert!(!element.is_empty());
             assert!(*suggested_dt_s < 2e-3);
         }
-        netcast_core::SimError::EnergyBudget { time_s, element, suggested_dt_s, closure_rel, bound } => {
+        netcast_core::SimError::EnergyBudget { time_s, element, suggested_dt_s, closure_rel, bound, .. } => {
             assert!(*time_s > 0.0 && closure_rel.abs() > *bound);
             assert!(element.contains("segment"));
             assert!(*suggested_dt_s < 2e-3);
