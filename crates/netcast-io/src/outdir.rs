@@ -1,6 +1,13 @@
 //! The atomic output folder: a run writes into a temporary folder beside its
 //! destination and renames it into place at the end, so an interrupted or failed
 //! run never leaves half a result where a good one was.
+//!
+//! Two runs into the same folder at once do not mix: the first takes a lock file
+//! `.NAME.lock` beside the folder (created exclusively, holding its process id,
+//! removed when it ends), and the second refuses, naming the folder. A lock or a
+//! staging folder `.NAME.partial-PID` left by a process that is gone (killed with
+//! SIGKILL, or a crash) is removed by the next run into the same parent folder;
+//! those of live processes are left alone.
 
 use crate::error::{Error, Result};
 use std::path::{Path, PathBuf};
@@ -11,7 +18,93 @@ use std::path::{Path, PathBuf};
 pub struct Staging {
     dest: PathBuf,
     temp: PathBuf,
+    lock: PathBuf,
     committed: bool,
+}
+
+/// Whether process `pid` is alive, as far as this machine can tell: on Linux from
+/// `/proc`; elsewhere (no `/proc`) every process counts as alive, so nothing of
+/// another process is ever removed.
+fn alive(pid: u32) -> bool {
+    if !Path::new("/proc/self").exists() {
+        return true;
+    }
+    pid == std::process::id() || Path::new(&format!("/proc/{pid}")).exists()
+}
+
+/// The process id of a staging folder name `.NAME.partial-PID` or `.NAME.old-PID`.
+fn staging_pid(name: &str) -> Option<u32> {
+    let rest = name.strip_prefix('.')?;
+    let (head, pid) = rest.rsplit_once('-')?;
+    let name = head.strip_suffix(".partial").or_else(|| head.strip_suffix(".old"))?;
+    if name.is_empty() {
+        return None;
+    }
+    if pid.is_empty() || !pid.bytes().all(|b| b.is_ascii_digit()) {
+        return None;
+    }
+    pid.parse().ok()
+}
+
+/// Removes the staging folders and locks in `parent` whose process is gone;
+/// returns them.
+pub fn remove_stale(parent: &Path) -> Vec<PathBuf> {
+    let mut removed = Vec::new();
+    let Ok(entries) = std::fs::read_dir(parent) else { return removed };
+    for entry in entries.flatten() {
+        let name = entry.file_name().to_string_lossy().into_owned();
+        if name.starts_with('.') && name.ends_with(".lock") && entry.file_type().is_ok_and(|t| t.is_file()) {
+            let holder = std::fs::read_to_string(entry.path()).ok().and_then(|t| t.trim().parse::<u32>().ok());
+            if holder.is_some_and(|pid| !alive(pid)) && std::fs::remove_file(entry.path()).is_ok() {
+                removed.push(entry.path());
+            }
+            continue;
+        }
+        let Some(pid) = staging_pid(&name) else { continue };
+        if !entry.file_type().is_ok_and(|t| t.is_dir()) || alive(pid) {
+            continue;
+        }
+        if std::fs::remove_dir_all(entry.path()).is_ok() {
+            removed.push(entry.path());
+        }
+    }
+    removed
+}
+
+/// Takes the lock of `dest`: `.NAME.lock` beside it, created exclusively. A lock of
+/// a process that is gone is taken over; one of a live process refuses.
+fn take_lock(dest: &Path) -> Result<PathBuf> {
+    let name = dest.file_name().map_or_else(|| "out".into(), |n| n.to_string_lossy().into_owned());
+    let lock = dest.with_file_name(format!(".{name}.lock"));
+    for _ in 0..2 {
+        match std::fs::OpenOptions::new().write(true).create_new(true).open(&lock) {
+            Ok(mut f) => {
+                use std::io::Write;
+                f.write_all(format!("{}\n", std::process::id()).as_bytes()).map_err(|e| Error::write(&lock, e))?;
+                return Ok(lock);
+            }
+            Err(e) if e.kind() == std::io::ErrorKind::AlreadyExists => {
+                let holder = std::fs::read_to_string(&lock).ok().and_then(|t| t.trim().parse::<u32>().ok());
+                match holder {
+                    Some(pid) if !alive(pid) => {
+                        let _ = std::fs::remove_file(&lock);
+                    }
+                    _ => {
+                        let who = holder.map_or_else(String::new, |p| format!(" (process {p})"));
+                        return Err(Error::write(
+                            dest,
+                            format!(
+                                "another netcast run{who} is writing into this folder; wait for it to end or choose another --out (its lock is {})",
+                                lock.display()
+                            ),
+                        ));
+                    }
+                }
+            }
+            Err(e) => return Err(Error::write(&lock, e)),
+        }
+    }
+    Err(Error::write(dest, format!("cannot take the lock {}", lock.display())))
 }
 
 fn sibling(dest: &Path, tag: &str) -> PathBuf {
@@ -35,12 +128,21 @@ impl Staging {
             }
             std::fs::create_dir_all(parent).map_err(|e| Error::write(parent, e))?;
         }
+        let lock = take_lock(dest)?;
+        let parent = dest.parent().filter(|p| !p.as_os_str().is_empty()).unwrap_or(Path::new("."));
+        remove_stale(parent);
         let temp = sibling(dest, "partial");
-        if temp.exists() {
-            std::fs::remove_dir_all(&temp).map_err(|e| Error::write(&temp, e))?;
+        let made = (|| {
+            if temp.exists() {
+                std::fs::remove_dir_all(&temp).map_err(|e| Error::write(&temp, e))?;
+            }
+            std::fs::create_dir(&temp).map_err(|e| Error::write(&temp, e))
+        })();
+        if let Err(e) = made {
+            let _ = std::fs::remove_file(&lock);
+            return Err(e);
         }
-        std::fs::create_dir(&temp).map_err(|e| Error::write(&temp, e))?;
-        Ok(Staging { dest: dest.to_path_buf(), temp, committed: false })
+        Ok(Staging { dest: dest.to_path_buf(), temp, lock, committed: false })
     }
 
     /// The folder to write into.
@@ -77,6 +179,7 @@ impl Drop for Staging {
         if !self.committed {
             let _ = std::fs::remove_dir_all(&self.temp);
         }
+        let _ = std::fs::remove_file(&self.lock);
     }
 }
 
@@ -100,6 +203,49 @@ mod tests {
         std::fs::write(s.path().join("b"), "2").unwrap();
         s.commit().unwrap();
         assert!(!dest.join("a").exists() && dest.join("b").exists());
+    }
+
+    /// A second run into the same folder while the first is writing refuses,
+    /// naming the folder; once the first has ended, a run goes ahead.
+    #[test]
+    fn a_second_run_into_the_same_folder_refuses() {
+        let dir = tempfile::tempdir().unwrap();
+        let dest = dir.path().join("out");
+        let first = Staging::new(&dest).unwrap();
+        let err = Staging::new(&dest).unwrap_err().to_string();
+        assert!(err.contains(&dest.display().to_string()) && err.contains("another netcast run"), "{err}");
+        assert!(first.path().is_dir(), "the refusal leaves the first run alone");
+        std::fs::write(first.path().join("a"), "1").unwrap();
+        first.commit().unwrap();
+        let again = Staging::new(&dest).unwrap();
+        drop(again);
+        let names: Vec<_> = std::fs::read_dir(dir.path()).unwrap().flatten().map(|e| e.file_name()).collect();
+        assert_eq!(names, vec![std::ffi::OsString::from("out")], "no lock or staging folder left");
+    }
+
+    /// Staging folders and locks of processes that are gone are removed by the next
+    /// run into the same parent; those of live processes stay.
+    #[test]
+    fn stale_staging_folders_of_dead_processes_are_removed() {
+        let dir = tempfile::tempdir().unwrap();
+        // A process that has ended: its id is free (until reused, which /proc shows).
+        let mut child = std::process::Command::new("true").spawn().unwrap();
+        let dead = child.id();
+        child.wait().unwrap();
+        assert!(!alive(dead));
+        let stale = dir.path().join(format!(".other.partial-{dead}"));
+        let stale_old = dir.path().join(format!(".out.old-{dead}"));
+        let live = dir.path().join(format!(".other.partial-{}", std::process::id()));
+        let mine = dir.path().join(".not-ours.partial-x");
+        for d in [&stale, &stale_old, &live, &mine] {
+            std::fs::create_dir(d).unwrap();
+        }
+        std::fs::write(dir.path().join(".out.lock"), format!("{dead}\n")).unwrap();
+        let s = Staging::new(&dir.path().join("out")).unwrap();
+        assert!(!stale.exists() && !stale_old.exists(), "stale staging folders removed");
+        assert!(live.exists() && mine.exists(), "only those of gone processes");
+        drop(s);
+        assert!(!dir.path().join(".out.lock").exists());
     }
 
     #[test]
