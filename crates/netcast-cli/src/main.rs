@@ -286,9 +286,32 @@ static ALLOCATOR: bench::PeakAlloc = bench::PeakAlloc;
 
 fn main() {
     let cli = Cli::parse();
+    netcast_io::interrupt::install();
+    let destination = destination(&cli);
     if let Err(e) = run(cli) {
+        if let Some(signal) = netcast_core::stop::requested() {
+            // The staging folder is gone by now (dropped on the way out).
+            let kept = match destination {
+                Some(out) => format!("nothing written; {} is as it was before the command", out.display()),
+                None => "nothing written".to_string(),
+            };
+            eprintln!("interrupted by {}: {kept}", netcast_core::stop::signal_name(signal));
+            std::process::exit(netcast_io::interrupt::exit_code(signal));
+        }
         eprintln!("error: {e}");
         std::process::exit(1);
+    }
+}
+
+/// The output folder of a command that writes through a staging folder.
+fn destination(cli: &Cli) -> Option<PathBuf> {
+    match &cli.command {
+        Command::Paper(a) => Some(a.out.clone()),
+        Command::Compare(a) => Some(a.out.clone()),
+        Command::Run(a) => Some(a.out.clone().unwrap_or_else(|| {
+            Path::new("out").join(a.scenario.as_deref().map_or_else(|| "reference".to_string(), stem))
+        })),
+        _ => None,
     }
 }
 
@@ -336,6 +359,7 @@ fn run_command(cli: Cli) -> Result<(), Error> {
             let (staging, results) = run_cases(&a.out, cases.clone(), quiet)?;
             let ensembles = if a.ensemble > 0 {
                 let ensembles = fly_ensembles(&cases, a.ensemble, a.seed, a.lanes, quiet);
+                netcast_io::interrupt::check()?;
                 for e in &ensembles {
                     let dir = staging.path().join(&e.name);
                     ensemble::write_ensemble_json(&dir.join("ensemble.json"), e)?;
@@ -376,6 +400,7 @@ fn run_command(cli: Cli) -> Result<(), Error> {
                 let seed = a.seed.unwrap_or(0);
                 let cases = [(name.clone(), scenario)];
                 let e = fly_ensembles(&cases, k, seed, a.lanes.unwrap_or_default(), quiet).remove(0);
+                netcast_io::interrupt::check()?;
                 let dir = staging.path();
                 ensemble::write_ensemble_json(&dir.join("ensemble.json"), &e)?;
                 ensemble::write_flights_csv(&dir.join("flights.csv"), &e)?;
@@ -530,6 +555,10 @@ fn study(cmd: netcast_study::Result<netcast_study::cli::Command>) -> Result<(), 
     match cmd.and_then(|c| netcast_study::cli::execute(&c)) {
         Ok(0) => Ok(()),
         Ok(code) => std::process::exit(code),
+        Err(netcast_study::Error::Interrupted { signal, message }) => {
+            eprintln!("interrupted by {}: {message}", netcast_core::stop::signal_name(signal));
+            std::process::exit(netcast_io::interrupt::exit_code(signal))
+        }
         Err(e) => {
             eprintln!("error: {e}");
             std::process::exit(1)

@@ -82,3 +82,127 @@ fn a_later_run_removes_stale_staging_folders() {
     assert!(!dir.path().join(".a.lock").exists(), "and its lock");
     assert!(live.exists(), "the folder of a live process stays");
 }
+
+/// Sends `signal` (a `kill` name) to the child, and returns its output and how long
+/// it took to end.
+fn signal_and_wait(child: Child, signal: &str) -> (Output, Duration) {
+    let st = Command::new("kill").args([&format!("-{signal}"), &child.id().to_string()]).status().unwrap();
+    assert!(st.success());
+    let sent = Instant::now();
+    let out = child.wait_with_output().unwrap();
+    (out, sent.elapsed())
+}
+
+/// `run`, `compare` and `paper` stopped by SIGTERM or SIGINT while flying: they end
+/// within a second with 143 or 130, remove their staging folder and lock, leave an
+/// earlier result untouched, and say so in one line.
+#[test]
+fn signals_stop_run_compare_and_paper_cleanly() {
+    let dir = tempfile::tempdir().unwrap();
+    let scen = dir.path().join("long.toml");
+    std::fs::write(&scen, "duration = 20.0\n").unwrap();
+    let s = scen.to_str().unwrap();
+    let cases: [(&str, Vec<&str>, &str, i32); 4] = [
+        ("run", vec!["run", "--set", "duration=20"], "TERM", 143),
+        ("run", vec!["run", "--set", "duration=20"], "INT", 130),
+        ("compare", vec!["compare", s, s], "TERM", 143),
+        ("paper", vec!["paper", "--set", "duration=20"], "INT", 130),
+    ];
+    for (name, args, signal, code) in cases {
+        let out = dir.path().join(name);
+        // An earlier result that the interrupted run must not touch.
+        std::fs::create_dir_all(&out).unwrap();
+        std::fs::write(out.join("earlier.txt"), "kept").unwrap();
+        let mut child = netcast()
+            .args(&args)
+            .args(["--out", out.to_str().unwrap()])
+            .stdout(Stdio::null())
+            .stderr(Stdio::piped())
+            .spawn()
+            .unwrap();
+        let partial = dir.path().join(format!(".{name}.partial-{}", child.id()));
+        wait_for(&partial, &mut child);
+        std::thread::sleep(Duration::from_millis(300)); // flying by now
+        let (o, took) = signal_and_wait(child, signal);
+        let err = stderr(&o);
+        assert_eq!(o.status.code(), Some(code), "{name} SIG{signal}: {err}");
+        assert!(took < Duration::from_secs(1), "{name} took {took:?} to stop");
+        assert_eq!(err.trim().lines().count(), 1, "one line: {err}");
+        assert!(err.contains(&format!("interrupted by SIG{signal}: nothing written")), "{err}");
+        assert!(err.contains(&out.display().to_string()), "{err}");
+        assert!(!partial.exists() && hidden(dir.path()).is_empty(), "left: {:?}", hidden(dir.path()));
+        assert_eq!(std::fs::read_to_string(out.join("earlier.txt")).unwrap(), "kept");
+        assert_eq!(std::fs::read_dir(&out).unwrap().count(), 1, "the earlier result only");
+    }
+}
+
+const SWEEP: &str = r#"
+name = "signals"
+metrics = ["max_area_m2"]
+[set]
+duration = 0.3
+"net.nodes_per_edge" = 4
+[[parameter]]
+key = "belts.force"
+min = 2.0
+max = 32.0
+count = 200
+"#;
+
+fn stored_runs(dir: &Path) -> usize {
+    std::fs::read_dir(dir.join("runs")).map_or(0, |d| {
+        d.flatten()
+            .filter(|e| {
+                let n = e.file_name().to_string_lossy().to_string();
+                n.starts_with('r') && n.ends_with(".json")
+            })
+            .count()
+    })
+}
+
+/// `sweep` and `optimize` stopped by a signal: within a second, exit 130 or 143, one
+/// line naming how many runs are kept and that the same command resumes; the
+/// stored runs stay and the same command goes on from them.
+#[test]
+fn signals_stop_studies_keeping_finished_runs() {
+    let dir = tempfile::tempdir().unwrap();
+    let plan = dir.path().join("plan.toml");
+    std::fs::write(&plan, SWEEP).unwrap();
+    let opt = dir.path().join("opt.toml");
+    std::fs::write(
+        &opt,
+        "name = \"opt\"\nmetrics = [\"max_area_m2\"]\n[set]\nduration = 1.0\n\
+         [[variable]]\nkey = \"belts.force\"\nmin = 2.0\nmax = 40.0\n\
+         [[objective]]\nmetric = \"max_area_m2\"\nsense = \"max\"\n\
+         [optimizer]\npopulation = 8\ngenerations = 50\n",
+    )
+    .unwrap();
+    for (cmd, file, signal, code) in [("sweep", &plan, "INT", 130), ("optimize", &opt, "TERM", 143)] {
+        let out = dir.path().join(cmd);
+        let args = [cmd, file.to_str().unwrap(), "--out", out.to_str().unwrap(), "--threads", "1", "--no-figures"];
+        let mut child = netcast().args(args).stdout(Stdio::null()).stderr(Stdio::piped()).spawn().unwrap();
+        let start = Instant::now();
+        while stored_runs(&out) < 2 {
+            assert!(start.elapsed() < Duration::from_secs(120), "{cmd}: no run finished in time");
+            assert!(child.try_wait().unwrap().is_none(), "{cmd} ended before it could be stopped");
+            std::thread::sleep(Duration::from_millis(5));
+        }
+        let (o, took) = signal_and_wait(child, signal);
+        let err = stderr(&o);
+        assert_eq!(o.status.code(), Some(code), "{cmd}: {err}");
+        assert!(took < Duration::from_secs(1), "{cmd} took {took:?} to stop");
+        let last = err.trim().lines().last().unwrap_or_default().to_string();
+        assert!(last.starts_with(&format!("interrupted by SIG{signal}: ")), "{err}");
+        assert!(last.contains("the same command resumes"), "{last}");
+        let kept = stored_runs(&out);
+        assert!(last.contains(&format!("{kept} of ")), "{last} (stored {kept})");
+        assert!(!out.join("results.csv").exists(), "stopped before the end");
+        if cmd == "sweep" {
+            let again = netcast().args(args).output().unwrap();
+            let e = stderr(&again);
+            assert!(again.status.success(), "{e}");
+            assert!(e.contains(&format!("({kept} reused, {} run now)", 200 - kept)), "{e}");
+            assert_eq!(std::fs::read_to_string(out.join("results.csv")).unwrap().lines().count(), 201);
+        }
+    }
+}

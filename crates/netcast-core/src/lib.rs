@@ -36,6 +36,7 @@ pub mod rng;
 pub mod scenario;
 pub mod sim;
 pub mod state;
+pub mod stop;
 
 pub use model::{Model, ThreadClass};
 pub use scenario::Scenario;

@@ -34,6 +34,14 @@ pub enum SimError {
     /// The scenario is invalid.
     #[error(transparent)]
     Scenario(#[from] ScenarioError),
+    /// A stop was asked ([`crate::stop`]: SIGINT or SIGTERM) before the run ended.
+    #[error("interrupted by {} at t = {time_s:.6} s", crate::stop::signal_name(*signal))]
+    Interrupted {
+        /// The signal number.
+        signal: i32,
+        /// Simulated time, s.
+        time_s: f64,
+    },
     /// A position or velocity became NaN or infinite.
     #[error("the state became non-finite at t = {time_s:.6} s, first at {element}; the step {dt_s:.3e} s is too large (the model's stable step is {stable_dt_s:.3e} s at safety 1, the automatic step {auto_dt_s:.3e} s): try integrator.dt = {suggested_dt_s:.3e}, or integrator.dt = 0 for the automatic step")]
     NonFinite {
@@ -895,7 +903,17 @@ impl<R: Real> Simulation<R> {
                 }
                 frame(self, is_row, snapshot);
             }
-            if self.is_finished() || self.step().is_err() {
+            if self.is_finished() {
+                return;
+            }
+            if let Some(signal) = crate::stop::requested() {
+                let time_s = self.state.time;
+                for failed in self.failed.iter_mut().filter(|f| f.is_none()) {
+                    *failed = Some(SimError::Interrupted { signal, time_s });
+                }
+                return;
+            }
+            if self.step().is_err() {
                 return;
             }
         }

@@ -72,6 +72,12 @@ pub enum Error {
         /// The cause.
         source: netcast_core::SimError,
     },
+    /// SIGINT or SIGTERM stopped the command before it ended.
+    #[error("interrupted by {}", netcast_core::stop::signal_name(*signal))]
+    Interrupted {
+        /// The signal number.
+        signal: i32,
+    },
     /// An output could not be written.
     #[error("cannot write {}: {message}", path.display())]
     Write {

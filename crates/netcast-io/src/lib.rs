@@ -12,12 +12,14 @@
 //! - [`writers`]: `timeseries.csv`, `summary.json`, `snapshots.csv`, `.vtp`/`.pvd`.
 //! - [`figures`]: PNG and SVG figures and the animated GIF (plotters).
 //! - [`report`]: the comparison table and `report.md`.
+//! - [`interrupt`]: SIGINT and SIGTERM ask the runs to stop.
 //! - [`outdir`]: the temporary folder renamed into place at the end.
 
 pub mod case;
 pub mod ensemble;
 pub mod error;
 pub mod figures;
+pub mod interrupt;
 pub mod keys;
 pub mod outdir;
 pub mod record;

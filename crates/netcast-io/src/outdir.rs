@@ -157,6 +157,8 @@ impl Staging {
 
     /// Moves the finished folder into place, replacing an earlier result.
     pub fn commit(mut self) -> Result<PathBuf> {
+        // An interrupted command never puts its (possibly partial) result in place.
+        crate::interrupt::check()?;
         let old = sibling(&self.dest, "old");
         if self.dest.exists() {
             std::fs::rename(&self.dest, &old).map_err(|e| Error::write(&self.dest, e))?;

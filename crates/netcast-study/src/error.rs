@@ -30,6 +30,14 @@ pub enum Error {
         /// The cause.
         message: String,
     },
+    /// SIGINT or SIGTERM stopped the study; `message` says what was kept.
+    #[error("interrupted by {}: {message}", netcast_core::stop::signal_name(*signal))]
+    Interrupted {
+        /// The signal number.
+        signal: i32,
+        /// What was kept, and how to go on.
+        message: String,
+    },
     /// An output folder holds runs of another study, or shards that do not fit together.
     #[error("{0}")]
     Mismatch(String),

@@ -251,12 +251,26 @@ pub(crate) fn execute(
     // per thread, so that an interrupted study loses at most one batch a thread.
     let chunk = opts.lanes.width() * pool.current_num_threads().max(1);
     let ran = pending.len();
+    // A stop (SIGINT, SIGTERM) ends the loop before or after a chunk: the runs of a
+    // chunk cut short are not stored (they would read as failed), those stored stay.
+    let interrupted = |done: usize| match netcast_core::stop::requested() {
+        Some(signal) => Err(Error::Interrupted {
+            signal,
+            message: format!(
+                "{done} of {total_label} runs finished and kept in {}; the same command resumes the rest",
+                runs.display()
+            ),
+        }),
+        None => Ok(()),
+    };
     for ks in pending.chunks(chunk) {
+        interrupted(done)?;
         let start = Instant::now();
         let prepared: Vec<std::result::Result<Scenario, String>> =
             ks.iter().map(|&k| scenario_of(base, &specs[k])).collect();
         let valid: Vec<Scenario> = prepared.iter().filter_map(|p| p.as_ref().ok().cloned()).collect();
         let mut flown = pool.install(|| fly_chunk(&valid, opts.lanes)).into_iter();
+        interrupted(done)?;
         let wall = start.elapsed().as_secs_f64() / ks.len() as f64;
         for (&k, p) in ks.iter().zip(prepared) {
             let outcome = match p {
