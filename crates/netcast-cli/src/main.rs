@@ -298,6 +298,10 @@ fn main() {
             eprintln!("interrupted by {}: {kept}", netcast_core::stop::signal_name(signal));
             std::process::exit(netcast_io::interrupt::exit_code(signal));
         }
+        let e = match &destination {
+            Some(out) => netcast_io::outdir::in_place(e, out),
+            None => e,
+        };
         eprintln!("error: {e}");
         std::process::exit(1);
     }

@@ -206,3 +206,115 @@ fn signals_stop_studies_keeping_finished_runs() {
         }
     }
 }
+
+/// Runs netcast with `args` under a file-size limit of `blocks` (512-byte blocks in
+/// POSIX sh): a write past it fails as a full disk would.
+fn under_file_limit(blocks: u32, args: &[&str]) -> Output {
+    Command::new("sh")
+        .arg("-c")
+        .arg(format!("ulimit -f {blocks} && exec \"$0\" \"$@\""))
+        .arg(env!("CARGO_BIN_EXE_netcast"))
+        .args(args)
+        .output()
+        .unwrap()
+}
+
+fn is_root() -> bool {
+    Command::new("id").arg("-u").output().is_ok_and(|o| String::from_utf8_lossy(&o.stdout).trim() == "0")
+}
+
+/// One clear line naming `path`, exit 1, no panic.
+fn fails_naming(o: &Output, path: &str) -> String {
+    let err = stderr(o);
+    assert_eq!(o.status.code(), Some(1), "{err}");
+    assert!(!err.contains("panicked"), "{err}");
+    assert_eq!(err.trim().lines().count(), 1, "one line: {err}");
+    assert!(err.contains(path), "`{path}` not in: {err}");
+    err
+}
+
+/// An output parent that cannot be written: a read-only folder, or (as root, whom
+/// permissions do not stop) a folder under /proc.
+#[test]
+fn write_failure_read_only_parent() {
+    let dir = tempfile::tempdir().unwrap();
+    let (parent, _guard);
+    if is_root() {
+        println!("running as root, which a read-only folder does not stop: using a folder under /proc instead");
+        parent = PathBuf::from("/proc/netcast-read-only");
+        _guard = None;
+    } else {
+        use std::os::unix::fs::PermissionsExt;
+        parent = dir.path().join("ro");
+        std::fs::create_dir(&parent).unwrap();
+        std::fs::set_permissions(&parent, std::fs::Permissions::from_mode(0o555)).unwrap();
+        _guard = Some(());
+    }
+    let out = parent.join("out");
+    let o = netcast().args(run_args(&out, "0.05")).output().unwrap();
+    fails_naming(&o, &parent.display().to_string());
+    assert!(!out.exists());
+    if parent.starts_with(dir.path()) {
+        assert!(hidden(&parent).is_empty());
+        use std::os::unix::fs::PermissionsExt;
+        std::fs::set_permissions(&parent, std::fs::Permissions::from_mode(0o755)).unwrap();
+    }
+}
+
+/// A file-size limit hit midway (as a full disk): the error names the file as it
+/// would have been in the output folder, the temporary folder is gone, and an
+/// earlier result stays whole.
+#[test]
+fn write_failure_file_size_limit_midway() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("full");
+    std::fs::create_dir(&out).unwrap();
+    std::fs::write(out.join("earlier.txt"), "kept").unwrap();
+    let args = run_args(&out, "2");
+    let args: Vec<&str> = args.iter().map(String::as_str).collect();
+    let o = under_file_limit(64, &args);
+    let err = fails_naming(&o, &format!("cannot write {}/", out.display()));
+    assert!(err.contains("too large"), "{err}");
+    assert!(hidden(dir.path()).is_empty(), "left: {:?}", hidden(dir.path()));
+    assert_eq!(std::fs::read_dir(&out).unwrap().count(), 1, "the earlier result only");
+    assert_eq!(std::fs::read_to_string(out.join("earlier.txt")).unwrap(), "kept");
+}
+
+/// An output path that is a file: refused before anything runs, the file untouched.
+#[test]
+fn write_failure_output_path_is_a_file() {
+    let dir = tempfile::tempdir().unwrap();
+    let file = dir.path().join("a-file");
+    std::fs::write(&file, "mine").unwrap();
+    let o = netcast().args(run_args(&file, "0.05")).output().unwrap();
+    let err = fails_naming(&o, &file.display().to_string());
+    assert!(err.contains("not a folder"), "{err}");
+    assert_eq!(std::fs::read_to_string(&file).unwrap(), "mine");
+    let o = netcast().args(run_args(&file.join("out"), "0.05")).output().unwrap();
+    fails_naming(&o, &file.display().to_string());
+    assert!(hidden(dir.path()).is_empty());
+}
+
+/// A study whose results file hits the file-size limit: the error names it, no half
+/// file is left, every run already stored stays, and the same command (without the
+/// limit) reuses them all.
+#[test]
+fn write_failure_in_a_study_keeps_the_stored_runs() {
+    let dir = tempfile::tempdir().unwrap();
+    let plan = dir.path().join("plan.toml");
+    std::fs::write(&plan, SWEEP).unwrap();
+    let out = dir.path().join("study");
+    let args = ["sweep", plan.to_str().unwrap(), "--out", out.to_str().unwrap(), "-q", "--no-figures"];
+    let o = under_file_limit(8, &args);
+    let err = fails_naming(&o, &out.join("results.csv").display().to_string());
+    assert!(err.contains("too large"), "{err}");
+    assert!(!out.join("results.csv").exists());
+    let names: Vec<String> =
+        std::fs::read_dir(&out).unwrap().flatten().map(|e| e.file_name().to_string_lossy().into_owned()).collect();
+    assert!(names.iter().all(|n| !n.starts_with(".tmp-")), "a half file: {names:?}");
+    assert_eq!(stored_runs(&out), 200);
+    let again = netcast().args(&args[..4]).output().unwrap();
+    let e = stderr(&again);
+    assert!(again.status.success(), "{e}");
+    assert!(e.contains("(200 reused, 0 run now)"), "{e}");
+}

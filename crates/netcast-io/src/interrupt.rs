@@ -2,7 +2,8 @@
 //! number, so every run stops at its next step, the command unwinds, its staging
 //! folder is removed, and the program exits with 128 + the signal number (130 or
 //! 143). A second signal while the first is handled ends the program at once with
-//! that code.
+//! that code. SIGXFSZ is ignored, so that a write past `ulimit -f` fails as an
+//! error naming the file (as a full disk does) instead of killing the program.
 
 use std::sync::atomic::AtomicBool;
 use std::sync::Arc;
@@ -11,6 +12,12 @@ use std::sync::Arc;
 pub fn install() {
     static ONCE: std::sync::Once = std::sync::Once::new();
     ONCE.call_once(|| {
+        // A write past the file-size limit (`ulimit -f`) fails with an error (EFBIG)
+        // instead of killing the program, so that it says which file and cleans up.
+        // SAFETY: setting a signal's disposition to "ignore" runs no code of ours.
+        unsafe {
+            libc::signal(libc::SIGXFSZ, libc::SIG_IGN);
+        }
         let again = Arc::new(AtomicBool::new(false));
         for signal in [signal_hook::consts::SIGINT, signal_hook::consts::SIGTERM] {
             // Order matters: the shutdown checks the flag before this signal sets it.

@@ -101,10 +101,30 @@ fn take_lock(dest: &Path) -> Result<PathBuf> {
                     }
                 }
             }
-            Err(e) => return Err(Error::write(&lock, e)),
+            Err(e) => return Err(Error::write(dest, format!("cannot create the lock {}: {e}", lock.display()))),
         }
     }
     Err(Error::write(dest, format!("cannot take the lock {}", lock.display())))
+}
+
+/// The staging folder of `dest` for this process: `.NAME.partial-PID` beside it.
+pub fn staging_path(dest: &Path) -> PathBuf {
+    sibling(dest, "partial")
+}
+
+/// `error` with a path inside the staging folder of `dest` named as the path it
+/// would have had in `dest` (the staging folder is gone once the command fails).
+pub fn in_place(error: Error, dest: &Path) -> Error {
+    match error {
+        Error::Write { path, message } => {
+            let path = match path.strip_prefix(staging_path(dest)) {
+                Ok(rest) => dest.join(rest),
+                Err(_) => path,
+            };
+            Error::Write { path, message }
+        }
+        e => e,
+    }
 }
 
 fn sibling(dest: &Path, tag: &str) -> PathBuf {
@@ -136,7 +156,8 @@ impl Staging {
             if temp.exists() {
                 std::fs::remove_dir_all(&temp).map_err(|e| Error::write(&temp, e))?;
             }
-            std::fs::create_dir(&temp).map_err(|e| Error::write(&temp, e))
+            std::fs::create_dir(&temp)
+                .map_err(|e| Error::write(dest, format!("cannot create the temporary folder {}: {e}", temp.display())))
         })();
         if let Err(e) = made {
             let _ = std::fs::remove_file(&lock);
