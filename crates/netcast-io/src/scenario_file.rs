@@ -34,6 +34,11 @@ impl ScenarioFile {
             }
             None => (PathBuf::from("<embedded paper.toml>"), REFERENCE_TOML.to_string()),
         };
+        ScenarioFile::parse(path, text)
+    }
+
+    /// Parses a scenario from its text; `path` names it in errors.
+    pub fn parse(path: PathBuf, text: String) -> Result<ScenarioFile> {
         let scenario = toml::from_str::<Scenario>(&text).map_err(|e| {
             let at = e.span().map_or(0, |s| s.start);
             let key = key_at(&text, at);

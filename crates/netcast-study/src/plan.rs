@@ -39,6 +39,10 @@ use netcast_core::Scenario;
 use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
 
+/// The most runs (or values of one grid axis) a plan may ask for; more is refused
+/// at load, before anything is allocated.
+pub const MAX_RUNS: usize = 1_000_000;
+
 /// A study plan, as written.
 #[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -498,6 +502,9 @@ impl LoadedPlan {
             if mc.samples == 0 {
                 return Err(err("monte_carlo.samples must be at least 1".into()));
             }
+            if mc.samples > MAX_RUNS {
+                return Err(err(format!("monte_carlo.samples = {}: too many (at most {MAX_RUNS})", mc.samples)));
+            }
         }
         for (i, v) in plan.variable.iter().enumerate() {
             check_key(&base, &v.key, &None).map_err(|m| err(format!("variable[{i}].key: {m}")))?;
@@ -513,6 +520,12 @@ impl LoadedPlan {
         if let Some(o) = &plan.optimizer {
             if o.population < 4 || o.generations < 1 {
                 return Err(err("optimizer: population must be at least 4 and generations at least 1".into()));
+            }
+            if o.population.checked_mul(o.generations).is_none_or(|n| n > MAX_RUNS) {
+                return Err(err(format!(
+                    "optimizer: population {} x generations {}: too many runs (at most {MAX_RUNS})",
+                    o.population, o.generations
+                )));
             }
             if !(0.0..=1.0).contains(&o.crossover_probability)
                 || o.mutation_probability.is_some_and(|p| !(0.0..=1.0).contains(&p))
@@ -555,6 +568,17 @@ impl LoadedPlan {
                     .enumerate()
                     .map(|(i, q)| q.grid_values().map_err(|m| err(format!("parameter[{i}] (`{}`): {m}", q.key))))
                     .collect::<Result<_>>()?;
+                // Refuse a study too big to list before listing it.
+                let cases = p.case.len().max(1);
+                let samples = p.monte_carlo.as_ref().map_or(1, |mc| mc.samples.max(1));
+                let total = axes.iter().try_fold(cases.saturating_mul(samples), |n, a| n.checked_mul(a.len()));
+                if total.is_none_or(|n| n > MAX_RUNS) {
+                    let sizes: Vec<String> = axes.iter().map(|a| a.len().to_string()).collect();
+                    return Err(err(format!(
+                        "{cases} case(s) x {} grid values x {samples} draw(s): too many runs (at most {MAX_RUNS})",
+                        sizes.join(" x ")
+                    )));
+                }
                 let mut pts: Vec<Vec<toml::Value>> = vec![Vec::new()];
                 for axis in &axes {
                     pts = pts
@@ -574,6 +598,10 @@ impl LoadedPlan {
                 let s = p.sample.as_ref().expect("method given");
                 let n =
                     s.count.filter(|&n| n > 0).ok_or_else(|| err("sample.count: give the number of points".into()))?;
+                let samples = p.monte_carlo.as_ref().map_or(1, |mc| mc.samples.max(1));
+                if n.saturating_mul(samples).saturating_mul(p.case.len().max(1)) > MAX_RUNS {
+                    return Err(err(format!("sample.count = {n}: too many runs (at most {MAX_RUNS})")));
+                }
                 let mut boxes = Vec::new();
                 for (i, q) in p.parameter.iter().enumerate() {
                     match (q.min, q.max, &q.values, q.count, q.step) {
@@ -757,6 +785,9 @@ impl Parameter {
                 if !(lo.is_finite() && hi.is_finite() && lo <= hi) || n == 0 || (n == 1 && lo != hi) {
                     return Err("needs finite `min` <= `max` and `count` >= 2 (or 1 with min = max)".into());
                 }
+                if n > MAX_RUNS {
+                    return Err(format!("`count` = {n}: too many values (at most {MAX_RUNS})"));
+                }
                 Ok((0..n)
                     .map(|i| {
                         let x = if n == 1 {
@@ -775,8 +806,8 @@ impl Parameter {
                     return Err("needs finite `min` <= `max` and `step` > 0".into());
                 }
                 let n = ((hi - lo) / step + 1e-9).floor() as usize + 1;
-                if n > 1_000_000 {
-                    return Err(format!("{n} values: too many"));
+                if n > MAX_RUNS {
+                    return Err(format!("{n} values: too many (at most {MAX_RUNS})"));
                 }
                 Ok((0..n).map(|i| toml::Value::Float(lo + step * i as f64)).collect())
             }
