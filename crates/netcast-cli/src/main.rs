@@ -7,6 +7,7 @@
 use clap::{Args, Parser, Subcommand};
 use indicatif::{MultiProgress, ProgressBar, ProgressDrawTarget, ProgressStyle};
 use netcast_core::batch::Lanes;
+use netcast_core::estimate::Estimate;
 use netcast_core::Scenario;
 use netcast_io::ensemble::{self, Ensemble};
 use netcast_io::{case, figures, keys, report, scenario_file, CaseResult, Error, Staging};
@@ -360,6 +361,7 @@ fn run_command(cli: Cli) -> Result<(), Error> {
             let cases: Vec<(String, Scenario)> =
                 base.paper_cases().into_iter().map(|(name, s)| (name.to_string(), s)).collect();
             let title = "netcast paper: the reference net without and with control";
+            warn_if_huge(&cases.iter().map(|(_, s)| s.clone()).collect::<Vec<_>>());
             let (staging, results) = run_cases(&a.out, cases.clone(), quiet)?;
             let ensembles = if a.ensemble > 0 {
                 let ensembles = fly_ensembles(&cases, a.ensemble, a.seed, a.lanes, quiet);
@@ -399,6 +401,9 @@ fn run_command(cli: Cli) -> Result<(), Error> {
             let scenario = scenario_file::load(a.scenario.as_deref(), &a.overrides.set)?;
             let name = a.scenario.as_deref().map_or_else(|| "reference".to_string(), stem);
             let out = a.out.unwrap_or_else(|| Path::new("out").join(&name));
+            if a.ensemble.is_none_or(|k| k == 0) {
+                warn_if_huge(std::slice::from_ref(&scenario));
+            }
             let staging = Staging::new(&out)?;
             if let Some(k) = a.ensemble.filter(|&k| k > 0) {
                 let seed = a.seed.unwrap_or(0);
@@ -494,11 +499,16 @@ fn run_command(cli: Cli) -> Result<(), Error> {
         }
         Command::Check(a) => {
             let s = scenario_file::load(Some(&a.scenario), &a.overrides.set)?;
-            netcast_core::Model::build(&s).map_err(|e| Error::Invalid {
+            let model = netcast_core::Model::build(&s).map_err(|e| Error::Invalid {
                 origin: a.scenario.display().to_string(),
                 key: e.key().to_string(),
                 message: e.to_string(),
             })?;
+            let estimate = Estimate::of(&s, &model, rayon::current_num_threads());
+            drop(model);
+            if let Some(w) = estimate.warning() {
+                eprintln!("{w}");
+            }
             if !quiet {
                 println!(
                     "{}: valid ({} x {} net, {} s, belts {}, brake {} N)",
@@ -509,9 +519,24 @@ fn run_command(cli: Cli) -> Result<(), Error> {
                     if s.belts.enabled { "on" } else { "off" },
                     s.brake.force
                 );
+                println!("estimate: {}", estimate.describe());
             }
             Ok(())
         }
+    }
+}
+
+/// Prints a warning, before they start, when flights run side by side are
+/// estimated over 4 GB or 30 minutes on this machine ([`Estimate`]).
+fn warn_if_huge(scenarios: &[Scenario]) {
+    let threads = rayon::current_num_threads();
+    let flights: Vec<Estimate> = scenarios
+        .iter()
+        .filter_map(|s| netcast_core::Model::build(s).ok().map(|m| Estimate::of(s, &m, threads)))
+        .collect();
+    let estimate = if flights.len() == 1 { flights[0] } else { Estimate::side_by_side(&flights, threads) };
+    if let Some(w) = estimate.warning() {
+        eprintln!("{w}");
     }
 }
 

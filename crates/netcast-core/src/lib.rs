@@ -26,6 +26,7 @@
 #![warn(missing_docs)]
 
 pub mod batch;
+pub mod estimate;
 pub mod forces;
 pub mod integrate;
 pub mod lane;
