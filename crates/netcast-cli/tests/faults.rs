@@ -318,3 +318,43 @@ fn write_failure_in_a_study_keeps_the_stored_runs() {
     assert!(again.status.success(), "{e}");
     assert!(e.contains("(200 reused, 0 run now)"), "{e}");
 }
+
+/// Two studies into the same folder at once (`sweep` and `optimize`): the second
+/// refuses, naming the folder, and leaves the first's runs alone; the lock goes
+/// with the first.
+#[test]
+fn a_second_study_into_a_busy_folder_refuses() {
+    let dir = tempfile::tempdir().unwrap();
+    let plan = dir.path().join("plan.toml");
+    std::fs::write(&plan, SWEEP).unwrap();
+    let opt = dir.path().join("opt.toml");
+    std::fs::write(
+        &opt,
+        "name = \"opt\"\nmetrics = [\"max_area_m2\"]\n[set]\nduration = 1.0\n\
+         [[variable]]\nkey = \"belts.force\"\nmin = 2.0\nmax = 40.0\n\
+         [[objective]]\nmetric = \"max_area_m2\"\nsense = \"max\"\n\
+         [optimizer]\npopulation = 8\ngenerations = 50\n",
+    )
+    .unwrap();
+    for (cmd, file) in [("sweep", &plan), ("optimize", &opt)] {
+        let out = dir.path().join(cmd);
+        let args = [cmd, file.to_str().unwrap(), "--out", out.to_str().unwrap(), "--threads", "1", "--no-figures"];
+        let mut first = netcast().args(args).stdout(Stdio::null()).stderr(Stdio::piped()).spawn().unwrap();
+        let start = Instant::now();
+        while stored_runs(&out) < 1 {
+            assert!(start.elapsed() < Duration::from_secs(120), "{cmd}: no run finished in time");
+            assert!(first.try_wait().unwrap().is_none(), "{cmd} ended too soon");
+            std::thread::sleep(Duration::from_millis(5));
+        }
+        assert!(dir.path().join(format!(".{cmd}.lock")).exists(), "{cmd}: no lock");
+        let second = netcast().args(args).output().unwrap();
+        let err = stderr(&second);
+        assert_eq!(second.status.code(), Some(1), "{cmd}: {err}");
+        assert!(err.contains(&out.display().to_string()) && err.contains("another netcast run"), "{cmd}: {err}");
+        assert_eq!(err.trim().lines().count(), 1, "{cmd}: {err}");
+        let (o, _) = signal_and_wait(first, "TERM");
+        assert_eq!(o.status.code(), Some(143), "{cmd}: {}", stderr(&o));
+        assert!(stored_runs(&out) >= 1, "{cmd}: the first's runs stay");
+        assert!(hidden(dir.path()).is_empty(), "{cmd}: left {:?}", hidden(dir.path()));
+    }
+}

@@ -107,6 +107,33 @@ fn take_lock(dest: &Path) -> Result<PathBuf> {
     Err(Error::write(dest, format!("cannot take the lock {}", lock.display())))
 }
 
+/// The lock of an output folder written in place (a study's folder), held until
+/// dropped: a second study (or run) into the same folder meanwhile refuses.
+#[derive(Debug)]
+pub struct Lock {
+    path: PathBuf,
+}
+
+impl Lock {
+    /// Takes the lock of `dest` (`.NAME.lock` beside it), creating its parent; a
+    /// lock of a process that is gone is taken over, one of a live process refuses.
+    pub fn take(dest: &Path) -> Result<Lock> {
+        if dest.as_os_str().is_empty() || dest.file_name().is_none() {
+            return Err(Error::write(dest, "the output path must name a folder, e.g. out/study"));
+        }
+        if let Some(parent) = dest.parent().filter(|p| !p.as_os_str().is_empty()) {
+            std::fs::create_dir_all(parent).map_err(|e| Error::write(parent, e))?;
+        }
+        take_lock(dest).map(|path| Lock { path })
+    }
+}
+
+impl Drop for Lock {
+    fn drop(&mut self) {
+        let _ = std::fs::remove_file(&self.path);
+    }
+}
+
 /// The staging folder of `dest` for this process: `.NAME.partial-PID` beside it.
 pub fn staging_path(dest: &Path) -> PathBuf {
     sibling(dest, "partial")

@@ -128,7 +128,7 @@ pub fn run_optimize(plan: &LoadedPlan, out: &Path, opts: &Options) -> Result<Opt
         samples: 1,
         grid2: None,
     };
-    prepare(out, &info)?;
+    let _lock = prepare(out, &info)?;
     if !opts.quiet {
         eprintln!(
             "optimize {}: NSGA-II, population {} x {} generations = {} runs into {}",

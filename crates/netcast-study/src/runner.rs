@@ -297,8 +297,14 @@ pub(crate) fn execute(
     Ok((out, reused, ran))
 }
 
-/// Creates the output folder, or checks that it holds the same study and slice.
-pub(crate) fn prepare(out: &Path, info: &StudyInfo) -> Result<()> {
+/// Takes the lock of the output folder (held until the returned lock is dropped:
+/// a second study or run into the same folder meanwhile refuses, naming it), then
+/// creates the folder, or checks that it holds the same study and slice.
+pub(crate) fn prepare(out: &Path, info: &StudyInfo) -> Result<netcast_io::outdir::Lock> {
+    let lock = netcast_io::outdir::Lock::take(out).map_err(|e| match e {
+        netcast_io::Error::Write { path, message } => Error::Write { path, message },
+        other => Error::Write { path: out.to_path_buf(), message: other.to_string() },
+    })?;
     std::fs::create_dir_all(out.join("runs")).map_err(|e| Error::write(out, e))?;
     let path = out.join("study.json");
     if let Ok(text) = std::fs::read(&path) {
@@ -328,7 +334,7 @@ pub(crate) fn prepare(out: &Path, info: &StudyInfo) -> Result<()> {
     write_atomic(&path, &json)?;
     clean_temporaries(&out.join("runs"));
     clean_temporaries(out);
-    Ok(())
+    Ok(lock)
 }
 
 /// Runs a sweep (or its slice) into `out`. See the module documentation.
@@ -351,7 +357,7 @@ pub fn run_sweep(plan: &LoadedPlan, out: &Path, opts: &Options) -> Result<SweepO
         samples: list.samples,
         grid2: list.grid2.clone(),
     };
-    prepare(out, &info)?;
+    let _lock = prepare(out, &info)?;
     let chosen: Vec<usize> =
         (0..list.runs.len()).filter(|&i| opts.shard.is_none_or(|s| s.holds(list.runs[i].index))).collect();
     let specs: Vec<RunSpec> = chosen.iter().map(|&i| list.runs[i].clone()).collect();
@@ -632,7 +638,7 @@ pub fn merge(dirs: &[PathBuf], out: &Path, opts: &Options) -> Result<SweepOutcom
             if missing.len() > 12 { ", ..." } else { "" }
         )));
     }
-    prepare(out, &info)?;
+    let _lock = prepare(out, &info)?;
     let runs = out.join("runs");
     for r in records.values() {
         if RunRecord::load(&runs, r.index).as_ref() != Some(r) {
