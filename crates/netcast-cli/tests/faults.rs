@@ -160,6 +160,12 @@ fn stored_runs(dir: &Path) -> usize {
     })
 }
 
+/// A long optimisation (8 x 50 runs of 1 s) to stop or to collide with.
+const OPTIMIZE: &str = "name = \"opt\"\nmetrics = [\"max_area_m2\"]\n[set]\nduration = 1.0\n\
+    [[variable]]\nkey = \"belts.force\"\nmin = 2.0\nmax = 40.0\n\
+    [[objective]]\nmetric = \"max_area_m2\"\nsense = \"max\"\n\
+    [optimizer]\npopulation = 8\ngenerations = 50\n";
+
 /// `sweep` and `optimize` stopped by a signal: within a second, exit 130 or 143, one
 /// line naming how many runs are kept and that the same command resumes; the
 /// stored runs stay and the same command goes on from them.
@@ -169,14 +175,7 @@ fn signals_stop_studies_keeping_finished_runs() {
     let plan = dir.path().join("plan.toml");
     std::fs::write(&plan, SWEEP).unwrap();
     let opt = dir.path().join("opt.toml");
-    std::fs::write(
-        &opt,
-        "name = \"opt\"\nmetrics = [\"max_area_m2\"]\n[set]\nduration = 1.0\n\
-         [[variable]]\nkey = \"belts.force\"\nmin = 2.0\nmax = 40.0\n\
-         [[objective]]\nmetric = \"max_area_m2\"\nsense = \"max\"\n\
-         [optimizer]\npopulation = 8\ngenerations = 50\n",
-    )
-    .unwrap();
+    std::fs::write(&opt, OPTIMIZE).unwrap();
     for (cmd, file, signal, code) in [("sweep", &plan, "INT", 130), ("optimize", &opt, "TERM", 143)] {
         let out = dir.path().join(cmd);
         let args = [cmd, file.to_str().unwrap(), "--out", out.to_str().unwrap(), "--threads", "1", "--no-figures"];
@@ -328,14 +327,7 @@ fn a_second_study_into_a_busy_folder_refuses() {
     let plan = dir.path().join("plan.toml");
     std::fs::write(&plan, SWEEP).unwrap();
     let opt = dir.path().join("opt.toml");
-    std::fs::write(
-        &opt,
-        "name = \"opt\"\nmetrics = [\"max_area_m2\"]\n[set]\nduration = 1.0\n\
-         [[variable]]\nkey = \"belts.force\"\nmin = 2.0\nmax = 40.0\n\
-         [[objective]]\nmetric = \"max_area_m2\"\nsense = \"max\"\n\
-         [optimizer]\npopulation = 8\ngenerations = 50\n",
-    )
-    .unwrap();
+    std::fs::write(&opt, OPTIMIZE).unwrap();
     for (cmd, file) in [("sweep", &plan), ("optimize", &opt)] {
         let out = dir.path().join(cmd);
         let args = [cmd, file.to_str().unwrap(), "--out", out.to_str().unwrap(), "--threads", "1", "--no-figures"];
