@@ -20,7 +20,7 @@
 //! One tear belt in parallel with every diagonal segment (C included), massless.
 
 use crate::forces::brake::BrakeLaw;
-use crate::forces::tear_belt::BeltLengths;
+use crate::forces::tear_belt::{fit_envelope, BeltLengths, FIT_TERMS};
 use crate::lane::{v3_from_lanes, Real};
 use crate::scenario::{BeltLaw, Material, Scenario, PILOT_COUNT};
 use glam::DVec3;
@@ -146,6 +146,9 @@ pub struct BeltParams {
     pub law: BeltLaw,
     /// Tearing force f, N.
     pub force: f64,
+    /// The fitted law's polynomial for this scenario's length fractions
+    /// ([`crate::forces::tear_belt::fit_envelope`]); zeros unless the law is fitted.
+    pub fit: [f64; FIT_TERMS],
 }
 
 /// Tear belts, one per diagonal segment, as structure-of-arrays.
@@ -494,7 +497,14 @@ impl Model {
             launch_velocity,
             links,
             belts,
-            belt_params: BeltParams { law: s.belts.law, force: s.belts.force },
+            belt_params: BeltParams {
+                law: s.belts.law,
+                force: s.belts.force,
+                fit: match s.belts.law {
+                    BeltLaw::Fitted => fit_envelope(s.belts.l1_fraction, s.belts.l2_fraction).power,
+                    _ => [0.0; FIT_TERMS],
+                },
+            },
             brake: BrakeLaw { force: s.brake.force, area_min: s.brake.area_min, area_max: s.brake.area_max },
             tether,
             centre,
@@ -531,7 +541,7 @@ impl Model {
                 .collect(),
             links,
             belts: BeltSet::default(),
-            belt_params: BeltParams { law: BeltLaw::ElasticPlastic, force: 0.0 },
+            belt_params: BeltParams { law: BeltLaw::ElasticPlastic, force: 0.0, fit: [0.0; FIT_TERMS] },
             brake: BrakeLaw { force: 0.0, area_min: 0.0, area_max: 0.0 },
             tether: None,
             centre: 0,
@@ -660,6 +670,8 @@ pub struct LaneParams<R: Real = f64> {
     pub belt_l2: Vec<R>,
     /// Each belt's l3, m.
     pub belt_l3: Vec<R>,
+    /// The fitted law's polynomial ([`BeltParams::fit`]).
+    pub belt_fit: [R; FIT_TERMS],
     /// The brake law of each lane.
     pub brake: Vec<BrakeLaw>,
 }
@@ -691,6 +703,7 @@ impl<R: Real> LaneParams<R> {
             belt_l1: per_node(&|m, b| m.belts.l1[b], m0.belts.len()),
             belt_l2: per_node(&|m, b| m.belts.l2[b], m0.belts.len()),
             belt_l3: per_node(&|m, b| m.belts.l3[b], m0.belts.len()),
+            belt_fit: std::array::from_fn(|j| R::from_fn(|k| models[k].belt_params.fit[j])),
             brake: models.iter().map(|m| m.brake).collect(),
         }
     }
@@ -713,6 +726,12 @@ impl<R: Real> LaneParams<R> {
     /// Belt `b`'s force and lengths.
     #[inline]
     pub fn belt(&self, b: usize) -> BeltLengths<R> {
-        BeltLengths { force: self.belt_force, l1: self.belt_l1[b], l2: self.belt_l2[b], l3: self.belt_l3[b] }
+        BeltLengths {
+            force: self.belt_force,
+            l1: self.belt_l1[b],
+            l2: self.belt_l2[b],
+            l3: self.belt_l3[b],
+            fit: self.belt_fit,
+        }
     }
 }

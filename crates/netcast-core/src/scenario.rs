@@ -31,6 +31,9 @@ pub const PILOT_COUNT: usize = 4;
 pub struct Scenario {
     /// Simulated flight time, s. Default 5.0; allowed (0, 1e4].
     pub duration: f64,
+    /// When the flight ends. Default `"duration"`; allowed `"duration"`,
+    /// `"first-spell"` (see [`End`]).
+    pub end: End,
     /// Net geometry and folding.
     pub net: NetConfig,
     /// The four pilot masses and their launch.
@@ -60,6 +63,7 @@ impl Default for Scenario {
     fn default() -> Self {
         Scenario {
             duration: 5.0,
+            end: End::Duration,
             net: NetConfig::default(),
             pilots: PilotConfig::default(),
             dispersion: DispersionConfig::default(),
@@ -241,6 +245,21 @@ impl Default for ThreadsConfig {
     }
 }
 
+/// When a flight ends.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum End {
+    /// At `duration` (default).
+    Duration,
+    /// At the down-crossing of the first spell of effective working (the first
+    /// step below the threshold after it), or at `duration` if that comes first.
+    /// The effective working time and distance are then final, and a design study
+    /// flies a fraction of the time; every other metric (the first opening's peak
+    /// among them) covers the flight up to its end. A flight that never reaches
+    /// the threshold flies its whole duration.
+    FirstSpell,
+}
+
 /// Force law of the tear belts.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "kebab-case")]
@@ -250,6 +269,10 @@ pub enum BeltLaw {
     ElasticPlastic,
     /// The paper's eq. 10 with its typo corrected (falls from f at l2 to 0 at l3).
     Paper,
+    /// The paper's "least square fitting" of eq. 10 (section 2.3): a smooth curve
+    /// fitted to the loading envelope over [0, l3], with no history, so it stores
+    /// energy and gives it back and absorbs nothing until it breaks at l3.
+    Fitted,
 }
 
 /// Control 1: a fixed-force tear belt in parallel with every diagonal segment.
@@ -261,7 +284,7 @@ pub enum BeltLaw {
 pub struct BeltConfig {
     /// Whether belts are fitted. Default true.
     pub enabled: bool,
-    /// Force law. Default `"elastic-plastic"`; allowed `"elastic-plastic"`, `"paper"`.
+    /// Force law. Default `"elastic-plastic"`; allowed `"elastic-plastic"`, `"paper"`, `"fitted"`.
     pub law: BeltLaw,
     /// Tearing force f, N. Default 10 (Table 2); allowed > 0.
     pub force: f64,
@@ -755,7 +778,8 @@ impl Scenario {
     }
 
     /// Sets one field by its dotted key path. Array elements are addressed by index
-    /// (`pilots.speed.2`). The value is read as a TOML value (`12`, `0.5`, `true`,
+    /// (`pilots.speed.2`), and a final `*` sets every element (`pilots.speed.*`, the
+    /// four pilots alike). The value is read as a TOML value (`12`, `0.5`, `true`,
     /// `"paper"`, `[1, 2, 3, 4]`); a bare word that is not TOML is taken as a string,
     /// so `belts.law=paper` works. Ranges are not checked here: call [`Scenario::validate`].
     pub fn set(&mut self, path: &str, value: &str) -> Result<(), ScenarioError> {
@@ -765,6 +789,11 @@ impl Scenario {
         if keys.iter().any(|k| k.is_empty()) {
             return Err(ScenarioError::UnknownKey { key: path.into(), hint: String::new() });
         }
+        // A final `*` sets every element of a list: `pilots.speed.* = 25`.
+        let (keys, every) = match keys.split_last() {
+            Some((&"*", rest)) if !rest.is_empty() => (rest.to_vec(), true),
+            _ => (keys, false),
+        };
         let mut slot = &mut root;
         for (depth, k) in keys.iter().enumerate() {
             let here = keys[..depth].join(".");
@@ -801,10 +830,23 @@ impl Scenario {
             };
         }
         // Integers are accepted where a float is expected.
-        *slot = match (&*slot, parsed) {
+        let fit = |slot: &toml::Value, parsed: toml::Value| match (slot, parsed) {
             (toml::Value::Float(_), toml::Value::Integer(i)) => toml::Value::Float(i as f64),
             (_, p) => p,
         };
+        if every {
+            let toml::Value::Array(items) = slot else {
+                return Err(ScenarioError::UnknownKey {
+                    key: path.into(),
+                    hint: format!(" (`{}` is not a list: `*` stands for every element of a list)", keys.join(".")),
+                });
+            };
+            for item in items.iter_mut() {
+                *item = fit(item, parsed.clone());
+            }
+        } else {
+            *slot = fit(slot, parsed);
+        }
         match root.try_into::<Scenario>() {
             Ok(s) => {
                 *self = s;
@@ -821,5 +863,28 @@ fn parse_value(value: &str) -> toml::Value {
     match doc.parse::<toml::Table>() {
         Ok(mut t) => t.remove("v").expect("the key was written above"),
         Err(_) => toml::Value::String(value.to_string()),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_final_star_sets_every_element_of_a_list() {
+        let mut s = Scenario::default();
+        s.set("pilots.speed.*", "25").unwrap();
+        assert_eq!(s.pilots.speed, [25.0; PILOT_COUNT]);
+        s.set("pilots.angle.*", "40.5").unwrap();
+        assert_eq!(s.pilots.angle, [40.5; PILOT_COUNT]);
+        // Only a list takes it, and it names the key.
+        let e = s.set("belts.force.*", "3").unwrap_err().to_string();
+        assert!(e.contains("belts.force.*") && e.contains("not a list"), "{e}");
+        let e = s.set("pilots.*", "3").unwrap_err().to_string();
+        assert!(e.contains("pilots.*"), "{e}");
+        // A wrong type is refused with the key named, and nothing changes.
+        let before = s.clone();
+        assert!(s.set("pilots.speed.*", "\"fast\"").unwrap_err().to_string().contains("pilots.speed.*"));
+        assert_eq!(s, before);
     }
 }

@@ -23,7 +23,7 @@ use crate::metrics::energy::EnergyBudget;
 use crate::metrics::working::{Spell, WorkingTracker};
 use crate::metrics::{centre_of_mass, CentreOfMass};
 use crate::model::{LaneParams, Model, ThreadClass};
-use crate::scenario::{EnvironmentKind, IntegratorKind, Scenario, ScenarioError};
+use crate::scenario::{End, EnvironmentKind, IntegratorKind, Scenario, ScenarioError};
 use crate::state::State;
 use glam::DVec3;
 use serde::{Deserialize, Serialize};
@@ -309,6 +309,10 @@ pub struct Simulation<R: Real = f64> {
     force_evaluations: Vec<u64>,
     previous_velocity: Vec<R::V3>,
     failed: Vec<Option<SimError>>,
+    /// The step at which each lane's flight ended before its duration
+    /// ([`crate::scenario::End::FirstSpell`]), and its summary then.
+    ended_at: Vec<Option<u64>>,
+    ended: Vec<Option<Summary>>,
 }
 
 /// The step and output cadence of a scenario, from its model.
@@ -456,6 +460,8 @@ impl<R: Real> Simulation<R> {
             force_evaluations: vec![1; n],
             previous_velocity: Vec::new(),
             failed: vec![None; n],
+            ended_at: vec![None; n],
+            ended: vec![None; n],
         };
         sim.previous_velocity = sim.state.velocity.clone();
         let com = centre_of_mass::<R>(&sim.model, &sim.lanes, &sim.state.position, &sim.state.velocity);
@@ -496,9 +502,10 @@ impl<R: Real> Simulation<R> {
     pub fn total_steps(&self) -> u64 {
         self.total_steps
     }
-    /// Whether the run has reached its duration.
+    /// Whether the run has reached its duration, or every lane has failed or ended
+    /// (`end = "first-spell"`).
     pub fn is_finished(&self) -> bool {
-        self.step >= self.total_steps
+        self.step >= self.total_steps || (0..R::LANES).all(|k| self.failed[k].is_some() || self.ended_at[k].is_some())
     }
     /// The error of each lane that has failed.
     pub fn failures(&self) -> &[Option<SimError>] {
@@ -595,7 +602,7 @@ impl<R: Real> Simulation<R> {
         }
         let mut released = [false; 64];
         for (k, released) in released.iter_mut().enumerate().take(R::LANES) {
-            if self.failed[k].is_some() {
+            if self.failed[k].is_some() || self.ended_at[k].is_some() {
                 continue;
             }
             // Pay out: release N while |r_NM| > l0.
@@ -656,7 +663,7 @@ impl<R: Real> Simulation<R> {
         let com = moment / net_mass;
         let finite = com.is_finite();
         for k in 0..R::LANES {
-            if self.failed[k].is_some() {
+            if self.failed[k].is_some() || self.ended_at[k].is_some() {
                 continue;
             }
             if !finite.lane(k) {
@@ -668,6 +675,9 @@ impl<R: Real> Simulation<R> {
             self.row_tension[k].raise(&tensions);
             self.flight_tension[k].raise(&tensions);
             self.trackers[k].push(self.state.time, self.current.spread_area.lane(k), com.z().lane(k));
+            if self.scenarios[k].end == End::FirstSpell && self.trackers[k].first_spell_over() {
+                self.ended_at[k] = Some(self.step);
+            }
         }
     }
 
@@ -676,6 +686,12 @@ impl<R: Real> Simulation<R> {
     /// values cannot spread (every lane operation is lane-wise anyway).
     fn fail(&mut self, k: usize, error: SimError) {
         self.failed[k] = Some(error);
+        self.freeze(k);
+    }
+
+    /// Freezes lane `k`: folded, at rest and fixed, with no force, so that it takes
+    /// no further part and no value of it can turn non-finite.
+    fn freeze(&mut self, k: usize) {
         let s = &mut self.state;
         for (i, p) in self.model.initial_position.iter().enumerate() {
             s.position[i].set_lane(k, *p);
@@ -771,13 +787,7 @@ impl<R: Real> Simulation<R> {
     fn belt_counts(&self, lane: usize) -> (usize, usize) {
         let (mut torn, mut broken) = (0, 0);
         for k in 0..self.model.belts.len() {
-            let b = self.lanes.belt(k);
-            let b = crate::forces::tear_belt::BeltLengths {
-                force: b.force.lane(lane),
-                l1: b.l1.lane(lane),
-                l2: b.l2.lane(lane),
-                l3: b.l3.lane(lane),
-            };
+            let b = self.lanes.belt(k).lane(lane);
             match belt_status(&b, self.state.belt_max_elongation[k].lane(lane)) {
                 BeltStatus::Torn => torn += 1,
                 BeltStatus::Broken => broken += 1,
@@ -787,14 +797,15 @@ impl<R: Real> Simulation<R> {
         (torn, broken)
     }
 
-    /// Records the time-series row of every live lane at the committed state; a
-    /// lane whose budget breaks or turns non-finite fails. Resets the per-row
-    /// tension maxima.
-    fn record_rows(&mut self) {
+    /// Records the time-series row at the committed state of every live lane (with
+    /// `regular`, at a row step) or of the lanes ending now; a lane whose budget
+    /// breaks or turns non-finite fails. Resets the per-row tension maxima.
+    fn record_rows(&mut self, regular: bool) {
         let energies = self.energies();
         let com = centre_of_mass::<R>(&self.model, &self.lanes, &self.state.position, &self.state.velocity);
         for (k, energy) in energies.into_iter().enumerate() {
-            if self.failed[k].is_some() {
+            let ending = self.ended_at[k] == Some(self.step);
+            if self.failed[k].is_some() || self.ended[k].is_some() || !(regular || ending) {
                 continue;
             }
             match self.row(k, energy, com.lane::<R>(k)) {
@@ -888,19 +899,29 @@ impl<R: Real> Simulation<R> {
         let mut next_snapshot = 0usize;
         loop {
             let is_row = self.step.is_multiple_of(self.steps_per_row) || self.is_finished();
+            let ending = (0..R::LANES).any(|k| self.ended_at[k] == Some(self.step) && self.ended[k].is_none());
             let snapshot = if self.snapshot_steps.get(next_snapshot) == Some(&self.step) {
                 next_snapshot += 1;
                 Some(next_snapshot - 1)
             } else {
                 None
             };
-            if is_row || snapshot.is_some() {
-                if is_row {
-                    self.record_rows();
-                    if self.all_failed() {
-                        return;
+            if is_row || ending {
+                self.record_rows(is_row);
+                // A lane that ends now keeps its summary and is frozen.
+                for k in 0..R::LANES {
+                    if self.ended_at[k] == Some(self.step) && self.ended[k].is_none() && self.failed[k].is_none() {
+                        self.ended[k] = Some(self.compute_summary(k));
+                        if !self.is_finished() {
+                            self.freeze(k);
+                        }
                     }
                 }
+                if self.all_failed() {
+                    return;
+                }
+            }
+            if is_row || snapshot.is_some() {
                 frame(self, is_row, snapshot);
             }
             if self.is_finished() {
@@ -919,8 +940,16 @@ impl<R: Real> Simulation<R> {
         }
     }
 
-    /// The summary of lane `k` at the committed state.
+    /// The summary of lane `k`: at the committed state, or at its end if its flight
+    /// ended before the duration.
     pub fn summary_of(&self, k: usize) -> Summary {
+        match &self.ended[k] {
+            Some(s) => s.clone(),
+            None => self.compute_summary(k),
+        }
+    }
+
+    fn compute_summary(&self, k: usize) -> Summary {
         let tracker = &self.trackers[k];
         let spells = tracker.all_spells();
         let first = spells.first();

@@ -1,9 +1,12 @@
-//! Both tear-belt laws: load, unload, reload, tear at constant f, break at l3,
-//! never heal; and the energy they absorb.
+//! The tear-belt laws: load, unload, reload, tear at constant f, break at l3,
+//! never heal; the energy they absorb; and the fitted law's fit.
 
-use netcast_core::forces::tear_belt::{absorbed_energy, belt_elastic_energy, belt_force, BeltLaw, BeltLengths};
+use netcast_core::forces::tear_belt::{
+    absorbed_energy, belt_elastic_energy, belt_force, fit_envelope, BeltLaw, BeltLengths, FIT_TERMS,
+};
+use std::sync::LazyLock;
 
-const B: BeltLengths = BeltLengths { force: 10.0, l1: 0.1, l2: 0.9, l3: 1.0 };
+static B: LazyLock<BeltLengths> = LazyLock::new(|| BeltLengths::new(10.0, 0.1, 0.9, 1.0));
 
 /// Drives a belt quasi-statically through elongations `path` (m) in fine steps,
 /// committing its history as the run loop does; returns the work done on it (J,
@@ -105,4 +108,65 @@ fn both_laws_break_past_l3_and_absorb_the_whole_envelope() {
     assert!((envelope - (0.5 * 10.0 * 0.1 + 10.0 * 0.8 + 0.5 * 10.0 * 0.1)).abs() < 1e-12);
     let (work_paper, _, _) = drive(BeltLaw::Paper, &path);
     assert!((work_paper - envelope).abs() < 1e-9);
+}
+
+/// RMS of the fit's residual against the envelope for coefficients `power`.
+fn rms(power: [f64; FIT_TERMS], l1: f64, l2: f64) -> f64 {
+    let b = BeltLengths { fit: power, ..BeltLengths::new(1.0, l1, l2, 1.0) };
+    let n = 2001;
+    let sum: f64 = (0..n)
+        .map(|i| {
+            let x = i as f64 / (n - 1) as f64;
+            (b.fitted(x) - b.envelope(x)).powi(2)
+        })
+        .sum();
+    (sum / n as f64).sqrt()
+}
+
+#[test]
+fn fitted_law_is_a_nonnegative_least_squares_fit_of_the_envelope() {
+    for (l1, l2) in [(0.1, 0.9), (0.02, 0.5), (0.4, 1.0), (0.3, 0.5), (0.05, 0.95)] {
+        let fit = fit_envelope(l1, l2);
+        assert!(fit.bernstein.iter().all(|&c| c >= 0.0), "{l1} {l2}: {:?}", fit.bernstein);
+        let b = BeltLengths::new(1.0, l1, l2, 1.0);
+        // Tension only and zero at zero elongation.
+        assert_eq!(b.fitted(0.0), 0.0);
+        assert!((0..=1000).all(|i| b.fitted(i as f64 / 1000.0) >= -1e-12));
+        // The residual is the one reported, and no coefficient of the power basis
+        // can be moved to lower it at first order where the fit is unconstrained
+        // (every Bernstein coefficient positive): a least-squares optimum.
+        assert!((rms(fit.power, l1, l2) - fit.rms_residual).abs() < 1e-12);
+        if fit.bernstein.iter().all(|&c| c > 0.0) {
+            for k in 0..FIT_TERMS {
+                for h in [1e-4, -1e-4] {
+                    let mut p = fit.power;
+                    p[k] += h;
+                    assert!(rms(p, l1, l2) > fit.rms_residual, "{l1} {l2}: moving term {k} by {h} lowers it");
+                }
+            }
+        }
+    }
+    // The default fractions: the residual the docs state.
+    let fit = fit_envelope(0.1, 0.9);
+    assert!((fit.rms_residual - 0.037).abs() < 0.0005, "rms {}", fit.rms_residual);
+}
+
+#[test]
+fn fitted_law_stores_and_returns_its_energy_and_loses_it_only_at_the_break() {
+    let law = BeltLaw::Fitted;
+    // Out to 0.7 and back: no net work, and the work out is the stored energy.
+    let (work, e_max, trace) = drive(law, &[0.0, 0.7, 0.0]);
+    assert!(work.abs() < 1e-9, "net work {work} J");
+    assert!(trace.iter().all(|&(_, f)| f >= 0.0));
+    let (work_out, _, _) = drive(law, &[0.0, 0.7]);
+    let stored = belt_elastic_energy(law, &B, 0.7, e_max);
+    assert!((work_out - stored).abs() < 1e-9, "work {work_out} J, stored {stored} J");
+    // It has no history: the same force loading and unloading.
+    assert_eq!(belt_force(law, &B, 0.5, 1.0, 0.7), belt_force(law, &B, 0.5, -1.0, 0.7));
+    // Past l3 it breaks for good; what it held is lost.
+    let (work, _, _) = drive(law, &[0.0, 1.2, 0.0]);
+    let held = B.force * B.l3 * B.fitted_integral(1.0);
+    assert!((work - held).abs() < 1e-9, "absorbed {work} J, held at l3 {held} J");
+    assert_eq!(belt_force(law, &B, 0.5, 1.0, 1.2), 0.0);
+    assert_eq!(belt_elastic_energy(law, &B, 0.5, 1.2), 0.0);
 }

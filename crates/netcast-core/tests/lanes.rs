@@ -113,3 +113,26 @@ fn rk4_ground_and_orbit_give_the_same_bits_alone_and_in_batches() {
         }
     }
 }
+
+/// `end = "first-spell"`: each flight ends at its own first spell's down-crossing.
+/// In a batch the lanes end at different steps; each keeps its bits alone, its
+/// effective working time is that of the whole flight, and it takes fewer steps.
+#[test]
+fn flights_ending_at_their_first_spell_keep_their_bits_in_a_batch() {
+    let none = Scenario::default().paper_cases()[0].1.clone();
+    let full: Vec<Scenario> = (0..4).map(|k| short(none.draw(7, k), 1.3)).collect();
+    let early: Vec<Scenario> =
+        full.iter().map(|s| Scenario { end: netcast_core::scenario::End::FirstSpell, ..s.clone() }).collect();
+    let whole = flown(&full, 1, 2);
+    let alone = flown(&early, 1, 2);
+    assert_same(&alone, &flown(&early, 4, 1), "4 lanes");
+    let steps: Vec<u64> = alone.iter().map(|r| r.as_ref().unwrap().summary.steps).collect();
+    assert!(steps.windows(2).any(|w| w[0] != w[1]), "the lanes end at different steps: {steps:?}");
+    for (w, a) in whole.iter().zip(&alone) {
+        let (w, a) = (&w.as_ref().unwrap().summary, &a.as_ref().unwrap().summary);
+        assert_eq!(w.effective_time_s, a.effective_time_s);
+        assert_eq!(w.effective_distance_m, a.effective_distance_m);
+        assert!(w.effective_time_s > 0.2, "the first spell ended: {}", w.effective_time_s);
+        assert!(a.steps < w.steps, "{} steps against {}", a.steps, w.steps);
+    }
+}

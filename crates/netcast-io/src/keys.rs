@@ -25,6 +25,7 @@ pub struct KeyDoc {
 /// Every key of a scenario, in file order.
 pub const KEYS: &[KeyDoc] = &[
     KeyDoc { key: "duration", unit: "s", allowed: "(0, 10000]", doc: "Simulated flight time." },
+    KeyDoc { key: "end", unit: "-", allowed: "\"duration\", \"first-spell\"", doc: "When the flight ends: at `duration`, or (`first-spell`) at the first step below the effective threshold after the first spell of effective working (or at `duration` if sooner). The effective working time and distance are then final and a design study flies a fraction of the time; every other metric (the first opening's peak among them) covers the flight up to its end." },
     KeyDoc { key: "net.nodes_per_edge", unit: "-", allowed: "integer 2..=1000", doc: "Mesh nodes on each edge line, N (N x N mesh nodes); even N adds a centre node where the diagonals cross." },
     KeyDoc { key: "net.design_area", unit: "m^2", allowed: "> 0", doc: "Design (fully unfolded, flat) area A_d." },
     KeyDoc { key: "net.fold_factor", unit: "-", allowed: "(0, 1)", doc: "Fold factor s0: the folded net is the design net scaled by s0." },
@@ -60,7 +61,7 @@ pub const KEYS: &[KeyDoc] = &[
     KeyDoc { key: "threads.tether.youngs_modulus", unit: "Pa", allowed: "> 0", doc: "Connecting tether. Young's modulus E." },
     KeyDoc { key: "threads.tether.damping_ratio", unit: "-", allowed: "[0, 10]", doc: "Connecting tether. Damping ratio zeta of eq. 5." },
     KeyDoc { key: "belts.enabled", unit: "-", allowed: "true, false", doc: "Whether tear belts are fitted on the diagonal segments (control 1)." },
-    KeyDoc { key: "belts.law", unit: "-", allowed: "\"elastic-plastic\", \"paper\"", doc: "Tear-belt force law: elastic-plastic with history, or the paper's eq. 10 (typo corrected)." },
+    KeyDoc { key: "belts.law", unit: "-", allowed: "\"elastic-plastic\", \"paper\", \"fitted\"", doc: "Tear-belt force law: elastic-plastic with history, the paper's eq. 10 (typo corrected), or the paper's least-squares fit of eq. 10 (a smooth degree-8 polynomial in e / l3 with no history: it stores energy and gives it back, and absorbs only what it holds when it breaks at l3; docs/paper-claim.md)." },
     KeyDoc { key: "belts.force", unit: "N", allowed: "> 0", doc: "Tearing force f." },
     KeyDoc { key: "belts.l3_fraction", unit: "-", allowed: "> 0", doc: "l3 as a fraction of the segment's unfolding travel (1 - s0) l0." },
     KeyDoc { key: "belts.l2_fraction", unit: "-", allowed: "(l1_fraction, 1]", doc: "l2 / l3: where the force starts to fall." },

@@ -10,15 +10,27 @@
 //! search is replayed from the seed and the stored runs, and only the missing
 //! runs are run.
 //!
+//! An objective with `sense = "target"` and `value = X` minimises `|metric - X|`
+//! (calibration against a published or measured figure).
+//!
+//! **Robust optimisation.** With a `[monte_carlo]` table every candidate is flown
+//! over `samples` draws (the scenario's launch scatter, or the plan's
+//! `[[dispersion]]`), the same draws for every candidate (common random numbers),
+//! and each objective and constraint reads a `statistic` of its metric over the
+//! draws (default the mean; [`Statistic`]). A candidate with a draw that was
+//! refused or failed is infeasible. `runs/` keeps every flight (so a killed search
+//! resumes) and `flights.csv` lists them; `results.csv` has one row per candidate
+//! with every statistic of every metric.
+//!
 //! The output folder holds `study.json`, `runs/`, `results.csv` (every
-//! evaluation, with its generation), `pareto.csv` (the non-dominated feasible runs
-//! of all evaluated), `figures/pareto_*` and `best_<metric>.toml` for each
-//! objective: the full scenario of the best feasible run, ready for `netcast run`.
+//! candidate, with its generation), `pareto.csv` (the non-dominated feasible
+//! candidates of all evaluated), `figures/pareto_*` and `best_<metric>.toml` for each
+//! objective: the full scenario of the best feasible candidate, ready for `netcast run`.
 
 use crate::error::{Error, Result};
 use crate::figures;
 use crate::nsga2::{self, Evaluation};
-use crate::plan::{apply, Assignment, LoadedPlan, RunSpec, Sense};
+use crate::plan::{apply, Assignment, LoadedPlan, RunSpec, Sense, Statistic};
 use crate::record::{fingerprint, fnv1a, write_atomic, RunRecord, Status};
 use crate::runner::{cell, execute, number, prepare, write_results, Options, StudyInfo};
 use std::path::{Path, PathBuf};
@@ -61,26 +73,105 @@ pub fn settings(plan: &LoadedPlan) -> nsga2::Settings {
     }
 }
 
-/// The objectives (minimised) and violation of a finished run.
-pub fn evaluation(plan: &LoadedPlan, r: &RunRecord) -> Evaluation {
+/// One candidate of the search: its inputs, and the value of every column that
+/// describes it (each metric, or each statistic of each metric over its draws).
+#[derive(Clone, Debug)]
+pub struct Candidate {
+    /// Its number in the search (0-based), the row of results.csv.
+    pub index: usize,
+    /// Its generation and variables, as results.csv shows them.
+    pub inputs: Vec<(String, String)>,
+    /// Flights that ended well, of its draws.
+    pub flights_ok: usize,
+    /// Its draws (1 without `[monte_carlo]`).
+    pub flights: usize,
+    /// Value by column name: `metric` (one flight) or `metric.statistic`.
+    pub values: std::collections::BTreeMap<String, f64>,
+}
+
+impl Candidate {
+    /// The candidate of a run's records (one per draw); `columns` the statistics
+    /// columns (see [`candidate_columns`]).
+    pub fn of(plan: &LoadedPlan, index: usize, inputs: Vec<(String, String)>, records: &[RunRecord]) -> Candidate {
+        let mc = plan.plan.monte_carlo.is_some();
+        let ok: Vec<&RunRecord> = records.iter().filter(|r| r.status == Status::Ok).collect();
+        let mut values = std::collections::BTreeMap::new();
+        if ok.len() == records.len() {
+            for (column, metric, statistic, threshold) in candidate_columns(plan) {
+                let v: Vec<f64> = ok.iter().map(|r| r.metric(&metric).unwrap_or(f64::NAN)).collect();
+                let value = match statistic {
+                    None if !mc => v[0],
+                    s if v.iter().all(|x| x.is_finite()) => s.unwrap_or(Statistic::Mean).of(&v, threshold),
+                    _ => f64::NAN,
+                };
+                values.insert(column, value);
+            }
+        }
+        Candidate { index, inputs, flights_ok: ok.len(), flights: records.len(), values }
+    }
+
+    /// The value of a column (NaN where it is missing: a failed candidate).
+    pub fn value(&self, column: &str) -> f64 {
+        self.values.get(column).copied().unwrap_or(f64::NAN)
+    }
+}
+
+/// The columns that describe a candidate, with their metric, statistic and
+/// threshold: each kept metric (one flight), or each of [`Statistic::COLUMNS`] of
+/// each kept metric, then the objectives' and constraints' own statistics that are
+/// not among them (a `fraction_above`).
+pub fn candidate_columns(plan: &LoadedPlan) -> Vec<(String, String, Option<Statistic>, Option<f64>)> {
     let p = &plan.plan;
-    if r.status != Status::Ok {
+    let mc = p.monte_carlo.is_some();
+    let mut out = Vec::new();
+    for m in &plan.metrics {
+        if mc {
+            for s in Statistic::COLUMNS {
+                out.push((crate::plan::statistic_column(m, Some(s), None), m.clone(), Some(s), None));
+            }
+        } else {
+            out.push((m.clone(), m.clone(), None, None));
+        }
+    }
+    let extra = p
+        .objective
+        .iter()
+        .map(|o| (o.column(mc), o.metric.clone(), o.statistic(mc), o.threshold))
+        .chain(p.constraint.iter().map(|c| (c.column(mc), c.metric.clone(), c.statistic(mc), c.threshold)));
+    for e in extra {
+        if !out.iter().any(|(c, ..)| *c == e.0) {
+            out.push(e);
+        }
+    }
+    out
+}
+
+/// The objectives (minimised) and violation of a candidate.
+pub fn evaluation(plan: &LoadedPlan, c: &Candidate) -> Evaluation {
+    let p = &plan.plan;
+    let mc = p.monte_carlo.is_some();
+    if c.flights_ok < c.flights {
         return Evaluation::failed(p.objective.len());
     }
     let mut objectives = Vec::new();
     for o in &p.objective {
-        match r.metric(&o.metric).filter(|v| v.is_finite()) {
-            Some(v) => objectives.push(if o.sense == Sense::Max { -v } else { v }),
-            None => return Evaluation::failed(p.objective.len()),
+        let v = c.value(&o.column(mc));
+        if !v.is_finite() {
+            return Evaluation::failed(p.objective.len());
         }
+        objectives.push(match o.sense {
+            Sense::Max => -v,
+            Sense::Min => v,
+            Sense::Target => (v - o.value.expect("checked at load")).abs(),
+        });
     }
     let mut violation = 0.0;
-    for c in &p.constraint {
-        match r.metric(&c.metric).filter(|v| v.is_finite()) {
-            Some(v) => {
-                violation += c.max.map_or(0.0, |m| (v - m).max(0.0)) + c.min.map_or(0.0, |m| (m - v).max(0.0));
-            }
-            None => violation = f64::INFINITY,
+    for k in &p.constraint {
+        let v = c.value(&k.column(mc));
+        if v.is_finite() {
+            violation += k.max.map_or(0.0, |m| (v - m).max(0.0)) + k.min.map_or(0.0, |m| (m - v).max(0.0));
+        } else {
+            violation = f64::INFINITY;
         }
     }
     Evaluation { objectives, violation }
@@ -93,45 +184,57 @@ pub fn run_optimize(plan: &LoadedPlan, out: &Path, opts: &Options) -> Result<Opt
     if p.variable.is_empty() || p.objective.is_empty() {
         return Err(err("an optimisation needs [[variable]] and [[objective]] entries"));
     }
-    if !p.parameter.is_empty() || !p.dispersion.is_empty() || !p.case.is_empty() || p.sample.is_some() {
-        return Err(err(
-            "an optimisation plan takes no [[parameter]], [[case]], [sample] or [[dispersion]]: use `sweep`",
-        ));
+    if !p.parameter.is_empty() || !p.case.is_empty() || p.sample.is_some() {
+        return Err(err("an optimisation plan takes no [[parameter]], [[case]] or [sample]: use `sweep`"));
     }
     if opts.shard.is_some() {
         return Err(Error::Mismatch("--shard slices sweeps; an optimisation runs its generations in turn".into()));
     }
     let s = settings(plan);
+    let mc = p.monte_carlo.is_some();
+    let (samples, draw_keys, draws) = plan.draws();
     let bounds: Vec<(f64, f64)> = p.variable.iter().map(|v| (v.min, v.max)).collect();
     let base_json = serde_json::to_string(&plan.base).expect("a scenario serialises");
     let described = format!(
-        "{base_json}\n{}\n{}\n{}\n{:?}",
+        "{base_json}\n{}\n{}\n{}\n{:?}{}",
         serde_json::to_string(&p.variable).expect("serialises"),
         serde_json::to_string(&p.objective).expect("serialises"),
         serde_json::to_string(&p.constraint).expect("serialises"),
-        s
+        s,
+        match &p.monte_carlo {
+            None => String::new(),
+            Some(m) => format!(
+                "\n{}\n{}",
+                serde_json::to_string(m).expect("serialises"),
+                serde_json::to_string(&p.dispersion).expect("serialises")
+            ),
+        }
     );
     let mut columns = vec!["generation".to_string()];
     columns.extend(p.variable.iter().map(|v| v.key.clone()));
+    let candidate_inputs = columns.clone();
+    columns.extend(draw_keys.iter().cloned());
+    let candidates = s.population * s.generations;
     let info = StudyInfo {
         netcast_version: netcast_core::VERSION.to_string(),
         kind: "optimize".into(),
         name: p.name.clone(),
         fingerprint: format!("{:016x}", fnv1a(described.as_bytes())),
-        total_runs: s.population * s.generations,
+        total_runs: candidates * samples,
         shard: None,
         columns,
         parameter_columns: p.variable.iter().map(|v| v.key.clone()).collect(),
-        dispersion_columns: Vec::new(),
+        dispersion_columns: draw_keys.clone(),
         metrics: plan.metrics.clone(),
-        points: s.population * s.generations,
-        samples: 1,
+        points: candidates,
+        samples,
         grid2: None,
     };
     let _lock = prepare(out, &info)?;
     if !opts.quiet {
+        let draws_note = if mc { format!(" x {samples} draws") } else { String::new() };
         eprintln!(
-            "optimize {}: NSGA-II, population {} x {} generations = {} runs into {}",
+            "optimize {}: NSGA-II, population {} x {} generations{draws_note} = {} runs into {}",
             plan.path.display(),
             s.population,
             s.generations,
@@ -142,38 +245,58 @@ pub fn run_optimize(plan: &LoadedPlan, out: &Path, opts: &Options) -> Result<Opt
     let runs_dir = out.join("runs");
     let (mut reused, mut ran) = (0usize, 0usize);
     let mut budget = opts.limit;
-    let spec_of = |index: usize, x: &[f64]| -> RunSpec {
-        let mut assignments =
-            vec![Assignment { key: "generation".into(), value: toml::Value::Integer((index / s.population) as i64) }];
-        assignments.extend(
+    // The runs of candidate `c` (its draws, in draw order) and its inputs.
+    let specs_of = |c: usize, x: &[f64]| -> Vec<RunSpec> {
+        let mut head =
+            vec![Assignment { key: "generation".into(), value: toml::Value::Integer((c / s.population) as i64) }];
+        head.extend(
             p.variable.iter().zip(x).map(|(v, &x)| Assignment { key: v.key.clone(), value: toml::Value::Float(x) }),
         );
-        RunSpec { index, point: index, assignments, overrides: Vec::new() }
+        let mut nominal = plan.base.clone();
+        // A refused value makes every draw a refused run, recorded as such.
+        let _ = apply(&mut nominal, &head);
+        plan.draw_inputs(&nominal, &draw_keys, &draws)
+            .into_iter()
+            .take(samples)
+            .enumerate()
+            .map(|(d, inputs)| {
+                let mut assignments = head.clone();
+                assignments.extend(inputs);
+                RunSpec { index: c * samples + d, point: c, assignments, overrides: Vec::new() }
+            })
+            .collect()
+    };
+    let inputs_of = |spec: &RunSpec| -> Vec<(String, String)> {
+        crate::record::inputs(&spec.assignments[..candidate_inputs.len()])
     };
     let result = nsga2::run(&bounds, &s, |first, xs| {
-        let specs: Vec<RunSpec> = xs.iter().enumerate().map(|(k, x)| spec_of(first + k, x)).collect();
+        let specs: Vec<RunSpec> = xs.iter().enumerate().flat_map(|(k, x)| specs_of(first + k, x)).collect();
         let fps: Vec<String> = specs.iter().map(|r| fingerprint(&base_json, r)).collect();
         let mut o = opts.clone();
         o.limit = budget;
-        let (records, r, n) =
-            execute(&plan.base, &specs, &fps, &runs_dir, &o, (first, info.total_runs)).map_err(Stop::Error)?;
+        let (records, r, n) = execute(&plan.base, &specs, &fps, &runs_dir, &o, (first * samples, info.total_runs))
+            .map_err(Stop::Error)?;
         reused += r;
         ran += n;
         budget = budget.map(|b| b - n);
-        records
-            .into_iter()
-            .map(|rec| rec.map(|rec| evaluation(plan, &rec)).ok_or(Stop::Limit))
-            .collect::<std::result::Result<Vec<_>, Stop>>()
+        let records: Vec<RunRecord> = records.into_iter().collect::<Option<Vec<_>>>().ok_or(Stop::Limit)?;
+        Ok(records
+            .chunks(samples)
+            .zip(specs.chunks(samples))
+            .enumerate()
+            .map(|(k, (recs, sp))| evaluation(plan, &Candidate::of(plan, first + k, inputs_of(&sp[0]), recs)))
+            .collect())
     });
     let outcome = match result {
         Ok(o) => o,
         Err(Stop::Error(e)) => return Err(e),
         Err(Stop::Limit) => {
             let done: Vec<RunRecord> = RunRecord::load_all(&runs_dir)?.into_values().collect();
-            write_results(&out.join("results.csv"), &info, &done)?;
+            let file = if mc { "flights.csv" } else { "results.csv" };
+            write_results(&out.join(file), &info, &done)?;
             return Ok(OptimizeOutcome {
                 out: out.to_path_buf(),
-                evaluations: info.total_runs,
+                evaluations: candidates,
                 reused,
                 ran,
                 complete: false,
@@ -182,14 +305,28 @@ pub fn run_optimize(plan: &LoadedPlan, out: &Path, opts: &Options) -> Result<Opt
             });
         }
     };
-    // Every evaluation, from disk, in run order.
+    // Every flight, from disk, in run order; then the candidates.
     let records: Vec<RunRecord> = (0..info.total_runs)
         .map(|i| {
             RunRecord::load(&runs_dir, i)
                 .ok_or_else(|| Error::Mismatch(format!("run {i} vanished from {}", runs_dir.display())))
         })
         .collect::<Result<_>>()?;
-    write_results(&out.join("results.csv"), &info, &records)?;
+    let all: Vec<Candidate> = outcome
+        .evaluated
+        .iter()
+        .enumerate()
+        .map(|(c, ind)| {
+            let specs = specs_of(c, &ind.x);
+            Candidate::of(plan, c, inputs_of(&specs[0]), &records[c * samples..(c + 1) * samples])
+        })
+        .collect();
+    if mc {
+        write_results(&out.join("flights.csv"), &info, &records)?;
+        write_candidates(&out.join("results.csv"), plan, &candidate_inputs, &all)?;
+    } else {
+        write_results(&out.join("results.csv"), &info, &records)?;
+    }
     let evals: Vec<Evaluation> = outcome.evaluated.iter().map(|i| i.eval.clone()).collect();
     let refs: Vec<&Evaluation> = evals.iter().collect();
     let mut pareto = nsga2::pareto_set(&refs);
@@ -197,9 +334,9 @@ pub fn run_optimize(plan: &LoadedPlan, out: &Path, opts: &Options) -> Result<Opt
     let xs: Vec<&Vec<f64>> = outcome.evaluated.iter().map(|i| &i.x).collect();
     pareto.retain(|&i| !(0..i).any(|j| xs[j] == xs[i]));
     pareto.sort_by(|&a, &b| evals[a].objectives[0].total_cmp(&evals[b].objectives[0]).then(a.cmp(&b)));
-    write_pareto(&out.join("pareto.csv"), plan, &info, &records, &pareto)?;
+    write_pareto(&out.join("pareto.csv"), plan, &candidate_inputs, &all, &pareto)?;
     if !opts.no_figures {
-        pareto_figures(&out.join("figures"), plan, &records, &evals, &pareto)?;
+        pareto_figures(&out.join("figures"), plan, &all, &evals, &pareto)?;
     }
     let mut best = Vec::new();
     for (k, o) in p.objective.iter().enumerate() {
@@ -210,17 +347,23 @@ pub fn run_optimize(plan: &LoadedPlan, out: &Path, opts: &Options) -> Result<Opt
             continue;
         };
         let mut scenario = plan.base.clone();
-        apply(&mut scenario, &spec_of(i, &outcome.evaluated[i].x).assignments).map_err(|e| err(&e))?;
-        let value = records[i].metric(&o.metric).unwrap_or(f64::NAN);
-        let path = out.join(format!("best_{}.toml", figures::stem(&o.metric)));
+        let specs = specs_of(i, &outcome.evaluated[i].x);
+        apply(&mut scenario, &specs[0].assignments[..candidate_inputs.len()]).map_err(|e| err(&e))?;
+        let column = o.column(mc);
+        let value = all[i].value(&column);
+        let path = out.join(format!("best_{}.toml", figures::stem(&column)));
+        let sense = match o.sense {
+            Sense::Max => "max".to_string(),
+            Sense::Min => "min".to_string(),
+            Sense::Target => format!("target {}", o.value.unwrap_or(f64::NAN)),
+        };
         let mut text = format!(
-            "# netcast optimize: the best feasible run for {} {} = {value}\n# (run {i}, generation {}; plan {})\n",
-            if o.sense == Sense::Max { "max" } else { "min" },
-            o.metric,
+            "# netcast optimize: the best feasible candidate for {sense} {column} = {value}\n# (candidate {i}, generation {}{}; plan {})\n",
             i / s.population,
+            if mc { format!(", over {samples} draws") } else { String::new() },
             plan.path.display()
         );
-        for (key, v) in &records[i].inputs {
+        for (key, v) in &all[i].inputs {
             if key != "generation" {
                 text.push_str(&format!("# {key} = {v}\n"));
             }
@@ -228,12 +371,12 @@ pub fn run_optimize(plan: &LoadedPlan, out: &Path, opts: &Options) -> Result<Opt
         text.push('\n');
         text.push_str(&toml::to_string(&scenario).map_err(|e| Error::write(&path, e))?);
         write_atomic(&path, text.as_bytes())?;
-        best.push((o.metric.clone(), i, value, path));
+        best.push((column, i, value, path));
     }
     let pareto_runs: Vec<usize> = pareto.iter().map(|&i| outcome.evaluated[i].id).collect();
     Ok(OptimizeOutcome {
         out: out.to_path_buf(),
-        evaluations: info.total_runs,
+        evaluations: candidates,
         reused,
         ran,
         complete: true,
@@ -242,74 +385,95 @@ pub fn run_optimize(plan: &LoadedPlan, out: &Path, opts: &Options) -> Result<Opt
     })
 }
 
-fn write_pareto(path: &Path, plan: &LoadedPlan, info: &StudyInfo, records: &[RunRecord], set: &[usize]) -> Result<()> {
-    let p = &plan.plan;
+/// results.csv of a Monte Carlo optimisation: one row per candidate, its inputs,
+/// its flights, and every column of [`candidate_columns`].
+fn write_candidates(path: &Path, plan: &LoadedPlan, inputs: &[String], all: &[Candidate]) -> Result<()> {
+    let columns = candidate_columns(plan);
     let mut w = csv::Writer::from_writer(Vec::new());
-    let mut head = vec!["run".to_string()];
-    head.extend(info.columns.iter().cloned());
-    let mut shown: Vec<String> = p.objective.iter().map(|o| o.metric.clone()).collect();
-    for c in &p.constraint {
-        if !shown.contains(&c.metric) {
-            shown.push(c.metric.clone());
-        }
-    }
-    for m in &info.metrics {
-        if !shown.contains(m) {
-            shown.push(m.clone());
-        }
-    }
-    head.extend(shown.iter().cloned());
+    let mut head = vec!["candidate".to_string()];
+    head.extend(inputs.iter().cloned());
+    head.extend(["flights".to_string(), "flights_ok".to_string()]);
+    head.extend(columns.iter().map(|c| c.0.clone()));
     w.write_record(&head).map_err(|e| Error::write(path, e))?;
-    for &i in set {
-        let r = &records[i];
-        let mut row = vec![r.index.to_string()];
-        for c in &info.columns {
-            row.push(r.inputs.iter().find(|(k, _)| k == c).map_or(String::new(), |(_, v)| cell(v)));
-        }
-        row.extend(shown.iter().map(|m| number(r.metric(m))));
+    for c in all {
+        let mut row = vec![c.index.to_string()];
+        row.extend(
+            inputs.iter().map(|k| c.inputs.iter().find(|(key, _)| key == k).map_or(String::new(), |(_, v)| cell(v))),
+        );
+        row.extend([c.flights.to_string(), c.flights_ok.to_string()]);
+        row.extend(columns.iter().map(|col| number(c.values.get(&col.0).copied())));
         w.write_record(&row).map_err(|e| Error::write(path, e))?;
     }
     let bytes = w.into_inner().map_err(|e| Error::write(path, e))?;
     write_atomic(path, &bytes)
 }
 
-fn pareto_figures(
-    dir: &Path,
-    plan: &LoadedPlan,
-    records: &[RunRecord],
-    evals: &[Evaluation],
-    set: &[usize],
-) -> Result<()> {
+fn write_pareto(path: &Path, plan: &LoadedPlan, inputs: &[String], all: &[Candidate], set: &[usize]) -> Result<()> {
+    let p = &plan.plan;
+    let mc = p.monte_carlo.is_some();
+    let mut w = csv::Writer::from_writer(Vec::new());
+    let mut head = vec![if mc { "candidate" } else { "run" }.to_string()];
+    head.extend(inputs.iter().cloned());
+    let mut shown: Vec<String> = p.objective.iter().map(|o| o.column(mc)).collect();
+    for c in &p.constraint {
+        if !shown.contains(&c.column(mc)) {
+            shown.push(c.column(mc));
+        }
+    }
+    for (column, ..) in candidate_columns(plan) {
+        if !shown.contains(&column) {
+            shown.push(column);
+        }
+    }
+    head.extend(shown.iter().cloned());
+    w.write_record(&head).map_err(|e| Error::write(path, e))?;
+    for &i in set {
+        let c = &all[i];
+        let mut row = vec![c.index.to_string()];
+        for k in inputs {
+            row.push(c.inputs.iter().find(|(key, _)| key == k).map_or(String::new(), |(_, v)| cell(v)));
+        }
+        row.extend(shown.iter().map(|m| number(c.values.get(m).copied())));
+        w.write_record(&row).map_err(|e| Error::write(path, e))?;
+    }
+    let bytes = w.into_inner().map_err(|e| Error::write(path, e))?;
+    write_atomic(path, &bytes)
+}
+
+fn pareto_figures(dir: &Path, plan: &LoadedPlan, all: &[Candidate], evals: &[Evaluation], set: &[usize]) -> Result<()> {
     let obj = &plan.plan.objective;
-    let pick = |i: usize, a: usize, b: usize| -> Option<(f64, f64)> {
-        Some((records[i].metric(&obj[a].metric)?, records[i].metric(&obj[b].metric)?))
+    let mc = plan.plan.monte_carlo.is_some();
+    let col: Vec<String> = obj.iter().map(|o| o.column(mc)).collect();
+    let get = |i: usize, a: usize| Some(all[i].value(&col[a])).filter(|v| v.is_finite());
+    let pick = |i: usize, a: usize, b: usize| -> Option<(f64, f64)> { Some((get(i, a)?, get(i, b)?)) };
+    let arrow = |o: &crate::plan::Objective| match o.sense {
+        Sense::Max => "(max)".to_string(),
+        Sense::Min => "(min)".to_string(),
+        Sense::Target => format!("(target {})", o.value.unwrap_or(f64::NAN)),
     };
-    let arrow = |s: Sense| if s == Sense::Max { "(max)" } else { "(min)" };
     if obj.len() == 1 {
         // One objective: its value over the evaluations.
-        let all: Vec<(f64, f64)> = (0..records.len())
-            .filter(|&i| evals[i].feasible())
-            .filter_map(|i| Some((i as f64, records[i].metric(&obj[0].metric)?)))
-            .collect();
-        let front: Vec<(f64, f64)> =
-            set.iter().filter_map(|&i| Some((i as f64, records[i].metric(&obj[0].metric)?))).collect();
-        let title = format!("{} over the search", obj[0].metric);
-        return figures::pareto(dir, "pareto", &title, ("run", &obj[0].metric), &all, &front, false);
+        let all_pts: Vec<(f64, f64)> =
+            (0..all.len()).filter(|&i| evals[i].feasible()).filter_map(|i| Some((i as f64, get(i, 0)?))).collect();
+        let front: Vec<(f64, f64)> = set.iter().filter_map(|&i| Some((i as f64, get(i, 0)?))).collect();
+        let title = format!("{} over the search", col[0]);
+        let x = if mc { "candidate" } else { "run" };
+        return figures::pareto(dir, "pareto", &title, (x, &col[0]), &all_pts, &front, false);
     }
     for a in 0..obj.len() {
         for b in a + 1..obj.len() {
-            let all: Vec<(f64, f64)> =
-                (0..records.len()).filter(|&i| evals[i].feasible()).filter_map(|i| pick(i, a, b)).collect();
+            let all_pts: Vec<(f64, f64)> =
+                (0..all.len()).filter(|&i| evals[i].feasible()).filter_map(|i| pick(i, a, b)).collect();
             let front: Vec<(f64, f64)> = set.iter().filter_map(|&i| pick(i, a, b)).collect();
-            let stem = format!("pareto_{}_vs_{}", figures::stem(&obj[b].metric), figures::stem(&obj[a].metric));
+            let stem = format!("pareto_{}_vs_{}", figures::stem(&col[b]), figures::stem(&col[a]));
             let title = if obj.len() == 2 {
                 "Pareto front".to_string()
             } else {
                 format!("Pareto set, objectives {} and {}", a + 1, b + 1)
             };
-            let x = format!("{} {}", obj[a].metric, arrow(obj[a].sense));
-            let y = format!("{} {}", obj[b].metric, arrow(obj[b].sense));
-            figures::pareto(dir, &stem, &title, (&x, &y), &all, &front, obj.len() == 2)?;
+            let x = format!("{} {}", col[a], arrow(&obj[a]));
+            let y = format!("{} {}", col[b], arrow(&obj[b]));
+            figures::pareto(dir, &stem, &title, (&x, &y), &all_pts, &front, obj.len() == 2)?;
         }
     }
     Ok(())

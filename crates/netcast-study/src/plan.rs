@@ -216,7 +216,7 @@ pub struct Variable {
     pub max: f64,
 }
 
-/// Whether an objective is maximised or minimised.
+/// Whether an objective is maximised, minimised or brought to a target.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "kebab-case")]
 pub enum Sense {
@@ -224,6 +224,111 @@ pub enum Sense {
     Max,
     /// Minimise.
     Min,
+    /// Minimise |value - target| (`value` gives the target): calibration.
+    Target,
+}
+
+/// A statistic of a metric over a candidate's Monte Carlo draws.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Statistic {
+    /// Mean.
+    Mean,
+    /// Sample standard deviation (divisor n - 1).
+    Sd,
+    /// Smallest value.
+    Min,
+    /// Largest value.
+    Max,
+    /// 5 % quantile (linear between order statistics, as everywhere in netcast).
+    P05,
+    /// 10 % quantile.
+    P10,
+    /// Median.
+    P50,
+    /// 90 % quantile.
+    P90,
+    /// 95 % quantile.
+    P95,
+    /// The share of draws whose value is at or above `threshold`.
+    FractionAbove,
+}
+
+impl Statistic {
+    /// The statistics that results.csv gives for every metric of a Monte Carlo
+    /// optimisation, in column order.
+    pub const COLUMNS: [Statistic; 9] = [
+        Statistic::Mean,
+        Statistic::Sd,
+        Statistic::Min,
+        Statistic::P05,
+        Statistic::P10,
+        Statistic::P50,
+        Statistic::P90,
+        Statistic::P95,
+        Statistic::Max,
+    ];
+
+    /// Its name in plans and column headers.
+    pub fn name(self) -> &'static str {
+        match self {
+            Statistic::Mean => "mean",
+            Statistic::Sd => "sd",
+            Statistic::Min => "min",
+            Statistic::Max => "max",
+            Statistic::P05 => "p05",
+            Statistic::P10 => "p10",
+            Statistic::P50 => "p50",
+            Statistic::P90 => "p90",
+            Statistic::P95 => "p95",
+            Statistic::FractionAbove => "fraction_above",
+        }
+    }
+
+    /// The statistic of `values` (NaN for none, and for the sd of fewer than two);
+    /// `threshold` is that of [`Statistic::FractionAbove`].
+    ///
+    /// ```
+    /// use netcast_study::plan::Statistic;
+    /// let v = [0.3, 0.1, 0.4, 0.2];
+    /// assert_eq!(Statistic::Mean.of(&v, None), 0.25);
+    /// assert_eq!(Statistic::P50.of(&v, None), 0.25);
+    /// assert_eq!(Statistic::FractionAbove.of(&v, Some(0.3)), 0.5);
+    /// ```
+    pub fn of(self, values: &[f64], threshold: Option<f64>) -> f64 {
+        let mut v = values.to_vec();
+        v.sort_by(f64::total_cmp);
+        let q = |p: f64| crate::runner::quantile(&v, p);
+        match self {
+            Statistic::Mean => netcast_io::ensemble::Stats::of(values).mean,
+            Statistic::Sd => netcast_io::ensemble::Stats::of(values).sd,
+            Statistic::Min => v.first().copied().unwrap_or(f64::NAN),
+            Statistic::Max => v.last().copied().unwrap_or(f64::NAN),
+            Statistic::P05 => q(0.05),
+            Statistic::P10 => q(0.10),
+            Statistic::P50 => q(0.50),
+            Statistic::P90 => q(0.90),
+            Statistic::P95 => q(0.95),
+            Statistic::FractionAbove => {
+                let t = threshold.expect("fraction_above has a threshold (checked at load)");
+                if v.is_empty() {
+                    f64::NAN
+                } else {
+                    v.iter().filter(|&&x| x >= t).count() as f64 / v.len() as f64
+                }
+            }
+        }
+    }
+}
+
+/// The column of results.csv that holds `metric` under `statistic` (the metric
+/// itself without one).
+pub fn statistic_column(metric: &str, statistic: Option<Statistic>, threshold: Option<f64>) -> String {
+    match statistic {
+        None => metric.to_string(),
+        Some(Statistic::FractionAbove) => format!("{metric}.fraction_above_{}", threshold.unwrap_or(f64::NAN)),
+        Some(s) => format!("{metric}.{}", s.name()),
+    }
 }
 
 /// One objective.
@@ -232,11 +337,21 @@ pub enum Sense {
 pub struct Objective {
     /// The metric (see [`Plan::metrics`]).
     pub metric: String,
-    /// `"max"` or `"min"`.
+    /// `"max"`, `"min"` or `"target"`.
     pub sense: Sense,
+    /// The target of `sense = "target"`, in the metric's unit.
+    #[serde(default)]
+    pub value: Option<f64>,
+    /// With `[monte_carlo]`: the statistic over each candidate's draws that is
+    /// optimised. Default `"mean"`; refused without `[monte_carlo]`.
+    #[serde(default)]
+    pub statistic: Option<Statistic>,
+    /// The threshold of `statistic = "fraction_above"`, in the metric's unit.
+    #[serde(default)]
+    pub threshold: Option<f64>,
 }
 
-/// One constraint on a metric: `min <= metric <= max`.
+/// One constraint on a metric: `min <= metric <= max` (or on a statistic of it).
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Constraint {
@@ -248,6 +363,58 @@ pub struct Constraint {
     /// Upper bound.
     #[serde(default)]
     pub max: Option<f64>,
+    /// With `[monte_carlo]`: the statistic bounded. Default `"mean"`.
+    #[serde(default)]
+    pub statistic: Option<Statistic>,
+    /// The threshold of `statistic = "fraction_above"`.
+    #[serde(default)]
+    pub threshold: Option<f64>,
+}
+
+impl Objective {
+    /// The statistic used: the one given, or the mean with `[monte_carlo]`.
+    pub fn statistic(&self, monte_carlo: bool) -> Option<Statistic> {
+        self.statistic.or(monte_carlo.then_some(Statistic::Mean))
+    }
+    /// Its column in results.csv.
+    pub fn column(&self, monte_carlo: bool) -> String {
+        statistic_column(&self.metric, self.statistic(monte_carlo), self.threshold)
+    }
+}
+
+impl Constraint {
+    /// The statistic used: the one given, or the mean with `[monte_carlo]`.
+    pub fn statistic(&self, monte_carlo: bool) -> Option<Statistic> {
+        self.statistic.or(monte_carlo.then_some(Statistic::Mean))
+    }
+    /// Its column in results.csv.
+    pub fn column(&self, monte_carlo: bool) -> String {
+        statistic_column(&self.metric, self.statistic(monte_carlo), self.threshold)
+    }
+}
+
+/// Checks a statistic and its threshold (`what` names the entry in errors).
+fn check_statistic(
+    what: &str,
+    statistic: Option<Statistic>,
+    threshold: Option<f64>,
+    monte_carlo: bool,
+) -> std::result::Result<(), String> {
+    if statistic.is_some() && !monte_carlo {
+        return Err(format!("{what}: `statistic` is taken over Monte Carlo draws: add a [monte_carlo] table"));
+    }
+    match (statistic, threshold) {
+        (Some(Statistic::FractionAbove), None) => {
+            Err(format!("{what}: `statistic = \"fraction_above\"` needs a `threshold`"))
+        }
+        (Some(Statistic::FractionAbove), Some(t)) if !t.is_finite() => {
+            Err(format!("{what}: `threshold` must be a finite number"))
+        }
+        (s, Some(_)) if s != Some(Statistic::FractionAbove) => {
+            Err(format!("{what}: `threshold` belongs to `statistic = \"fraction_above\"`"))
+        }
+        _ => Ok(()),
+    }
 }
 
 /// The `[optimizer]` table (NSGA-II).
@@ -412,6 +579,8 @@ pub fn get(scenario: &Scenario, key: &str) -> Option<toml::Value> {
     for k in key.split('.') {
         v = match v {
             toml::Value::Table(t) => t.get(k)?,
+            // `*` (every element, see `Scenario::set`): the first stands for them.
+            toml::Value::Array(a) if k == "*" => a.first()?,
             toml::Value::Array(a) => a.get(k.parse::<usize>().ok()?)?,
             _ => return None,
         };
@@ -512,10 +681,26 @@ impl LoadedPlan {
                 return Err(err(format!("variable[{i}] (`{}`): needs finite min < max", v.key)));
             }
         }
+        let mc = plan.monte_carlo.is_some();
+        for (i, o) in plan.objective.iter().enumerate() {
+            let what = format!("objective[{i}] (`{}`)", o.metric);
+            check_statistic(&what, o.statistic, o.threshold, mc).map_err(err)?;
+            match (o.sense, o.value) {
+                (Sense::Target, None) => return Err(err(format!("{what}: `sense = \"target\"` needs a `value`"))),
+                (Sense::Target, Some(v)) if !v.is_finite() => {
+                    return Err(err(format!("{what}: `value` must be a finite number")))
+                }
+                (Sense::Max | Sense::Min, Some(_)) => {
+                    return Err(err(format!("{what}: `value` is the target of `sense = \"target\"`")))
+                }
+                _ => {}
+            }
+        }
         for (i, c) in plan.constraint.iter().enumerate() {
             if c.min.is_none() && c.max.is_none() {
                 return Err(err(format!("constraint[{i}] (`{}`): give `min`, `max` or both", c.metric)));
             }
+            check_statistic(&format!("constraint[{i}] (`{}`)", c.metric), c.statistic, c.threshold, mc).map_err(err)?;
         }
         if let Some(o) = &plan.optimizer {
             if o.population < 4 || o.generations < 1 {
@@ -649,10 +834,7 @@ impl LoadedPlan {
         } else {
             None
         };
-        // Monte Carlo draws: all drawn now, in run order, from the seed alone.
         let (samples, draw_keys, draws) = self.draws();
-        // Without [[dispersion]], [monte_carlo] draws the scenario's own launch scatter.
-        let table_seed = p.monte_carlo.as_ref().filter(|_| p.dispersion.is_empty()).map(|mc| mc.seed);
         let cases: Vec<Option<&Case>> = if p.case.is_empty() { vec![None] } else { p.case.iter().map(Some).collect() };
         let mut columns = Vec::new();
         if !p.case.is_empty() {
@@ -680,24 +862,9 @@ impl LoadedPlan {
                     // A value of the wrong type is a failed run later, not a plan error.
                     let _ = nominal.set(&q.key, &toml_text(v));
                 }
-                for (s, row) in draws.iter().enumerate().take(samples) {
+                for inputs in self.draw_inputs(&nominal, &draw_keys, &draws).into_iter().take(samples) {
                     let mut assignments = head.clone();
-                    if let Some(seed) = table_seed {
-                        // Draw s of every point is the same draw (common random numbers),
-                        // scattered about this point's nominal launch by its own table.
-                        for (key, value) in nominal.draw(seed, s).launch_inputs() {
-                            assignments.push(Assignment { key, value: toml::Value::Float(value) });
-                        }
-                    } else {
-                        for (j, key) in draw_keys.iter().enumerate() {
-                            let (d, z) = &row[j];
-                            let nominal_value = get(&nominal, key).as_ref().and_then(numeric).unwrap_or(0.0);
-                            assignments.push(Assignment {
-                                key: key.clone(),
-                                value: toml::Value::Float(d.value(nominal_value, *z)),
-                            });
-                        }
-                    }
+                    assignments.extend(inputs);
                     runs.push(RunSpec { index: runs.len(), point, assignments, overrides: overrides.clone() });
                 }
                 point += 1;
@@ -706,9 +873,45 @@ impl LoadedPlan {
         Ok(RunList { runs, columns, parameter_columns, dispersion_columns: draw_keys, points: point, samples, grid2 })
     }
 
+    /// The inputs of each Monte Carlo draw about the point `nominal` (one list of
+    /// assignments per draw, in the order of `keys`; one empty list without
+    /// `[monte_carlo]`), from [`LoadedPlan::draws`]. Draw s of every point is the
+    /// same draw (common random numbers). Without `[[dispersion]]` it is
+    /// [`Scenario::draw`]`(seed, s)` of the point's own scenario: its launch
+    /// scattered by its `[dispersion]` table.
+    pub fn draw_inputs(&self, nominal: &Scenario, keys: &[String], draws: &Draws) -> Vec<Vec<Assignment>> {
+        let p = &self.plan;
+        match &p.monte_carlo {
+            Some(mc) if p.dispersion.is_empty() => (0..mc.samples)
+                .map(|s| {
+                    nominal
+                        .draw(mc.seed, s)
+                        .launch_inputs()
+                        .into_iter()
+                        .map(|(key, value)| Assignment { key, value: toml::Value::Float(value) })
+                        .collect()
+                })
+                .collect(),
+            _ => draws
+                .iter()
+                .map(|row| {
+                    keys.iter()
+                        .zip(row)
+                        .map(|(key, (d, z))| {
+                            let nominal_value = get(nominal, key).as_ref().and_then(numeric).unwrap_or(0.0);
+                            Assignment { key: key.clone(), value: toml::Value::Float(d.value(nominal_value, *z)) }
+                        })
+                        .collect()
+                })
+                .collect(),
+        }
+    }
+
     /// The Monte Carlo draws: `(samples, keys, draws[sample][key])`, each draw a unit
-    /// variate (standard normal or uniform in [0, 1)) with its dispersion.
-    fn draws(&self) -> (usize, Vec<String>, Draws) {
+    /// variate (standard normal or uniform in [0, 1)) with its dispersion; all drawn
+    /// at once, in run order, from the seed alone. Without `[[dispersion]]` the
+    /// scenario's own table is drawn per point by [`LoadedPlan::draw_inputs`].
+    pub fn draws(&self) -> (usize, Vec<String>, Draws) {
         let p = &self.plan;
         let Some(mc) = &p.monte_carlo else { return (1, Vec::new(), vec![Vec::new()]) };
         if p.dispersion.is_empty() {
@@ -744,7 +947,7 @@ impl LoadedPlan {
 }
 
 /// Monte Carlo draws, `[sample][key]`: each a unit variate with its dispersion.
-type Draws = Vec<Vec<(Dispersion, f64)>>;
+pub type Draws = Vec<Vec<(Dispersion, f64)>>;
 
 /// Expands `pilots.speed.*` into the four pilot keys.
 pub fn dispersion_keys(key: &str) -> Vec<String> {

@@ -148,6 +148,12 @@ impl WorkingTracker {
         self.prev = Some((t, a, z));
     }
 
+    /// Whether the first spell of effective working has ended: the effective
+    /// working time and distance are final.
+    pub fn first_spell_over(&self) -> bool {
+        !self.spells.is_empty()
+    }
+
     /// All spells, the one still open at the last sample included.
     pub fn all_spells(&self) -> Vec<Spell> {
         let mut s = self.spells.clone();
