@@ -288,3 +288,94 @@ where
         Ok(())
     }
 }
+
+/// Sobol indices as bars: for each parameter its first-order (blue) and total (red)
+/// index, each with its 95 % interval as a whisker.
+pub fn sensitivity(
+    dir: &Path,
+    stem: &str,
+    title: &str,
+    parameters: &[String],
+    indices: &[crate::sensitivity::Indices],
+) -> Result<()> {
+    png_and_svg!(dir, stem, (1000, 620), draw_sensitivity, title, parameters, indices);
+    Ok(())
+}
+
+fn draw_sensitivity<DB: DrawingBackend>(
+    root: &DrawingArea<DB, Shift>,
+    title: &str,
+    parameters: &[String],
+    indices: &[crate::sensitivity::Indices],
+) -> DrawResult
+where
+    DB::ErrorType: 'static,
+{
+    {
+        root.fill(&WHITE)?;
+        let n = parameters.len();
+        let finite = |v: f64| if v.is_finite() { v } else { 0.0 };
+        let top = indices
+            .iter()
+            .flat_map(|i| [i.first_ci[1], i.total_ci[1], i.first, i.total])
+            .filter(|v| v.is_finite())
+            .fold(1.0f64, f64::max)
+            * 1.05;
+        let bottom = indices
+            .iter()
+            .flat_map(|i| [i.first_ci[0], i.total_ci[0]])
+            .filter(|v| v.is_finite())
+            .fold(0.0f64, f64::min)
+            * 1.05;
+        let mut chart = ChartBuilder::on(root)
+            .caption(title, (FONT, 20))
+            .margin(14)
+            .x_label_area_size(120)
+            .y_label_area_size(60)
+            .build_cartesian_2d(0f64..n as f64, bottom..top)?;
+        chart
+            .configure_mesh()
+            .disable_x_mesh()
+            .x_labels(n * 2 + 1)
+            .x_label_formatter(&|x| {
+                let k = x.floor() as usize;
+                if (x - k as f64 - 0.5).abs() < 1e-9 && k < n {
+                    parameters[k].clone()
+                } else {
+                    String::new()
+                }
+            })
+            .x_label_style((FONT, 13).into_font().transform(FontTransform::Rotate90))
+            .y_desc("index")
+            .label_style((FONT, 15))
+            .draw()?;
+        for (k, ix) in indices.iter().enumerate() {
+            let x = k as f64;
+            for (off, value, ci, colour) in [(0.15, ix.first, ix.first_ci, BLUE_), (0.55, ix.total, ix.total_ci, RED_)]
+            {
+                let v = finite(value);
+                chart.draw_series(std::iter::once(Rectangle::new(
+                    [(x + off, 0.0), (x + off + 0.3, v)],
+                    colour.mix(0.75).filled(),
+                )))?;
+                if ci.iter().all(|c| c.is_finite()) {
+                    let mid = x + off + 0.15;
+                    chart.draw_series(std::iter::once(PathElement::new(
+                        vec![(mid, ci[0]), (mid, ci[1])],
+                        BLACK.stroke_width(2),
+                    )))?;
+                }
+            }
+        }
+        chart
+            .draw_series(std::iter::once(Rectangle::new([(0.0, 0.0), (0.0, 0.0)], BLUE_.mix(0.75).filled())))?
+            .label("first order S_i")
+            .legend(|(x, y)| Rectangle::new([(x, y - 5), (x + 14, y + 5)], BLUE_.mix(0.75).filled()));
+        chart
+            .draw_series(std::iter::once(Rectangle::new([(0.0, 0.0), (0.0, 0.0)], RED_.mix(0.75).filled())))?
+            .label("total ST_i")
+            .legend(|(x, y)| Rectangle::new([(x, y - 5), (x + 14, y + 5)], RED_.mix(0.75).filled()));
+        legend(&mut chart, SeriesLabelPosition::UpperRight, 14)?;
+        Ok(())
+    }
+}

@@ -36,6 +36,7 @@ pub mod record;
 /// The seeded random numbers, shared with the core (`netcast_core::rng`).
 pub use netcast_core::rng;
 pub mod runner;
+pub mod sensitivity;
 pub mod sobol;
 
 pub use error::{Error, Result};

@@ -229,6 +229,7 @@ pub fn run_optimize(plan: &LoadedPlan, out: &Path, opts: &Options) -> Result<Opt
         points: candidates,
         samples,
         grid2: None,
+        saltelli: None,
     };
     let _lock = prepare(out, &info)?;
     if !opts.quiet {

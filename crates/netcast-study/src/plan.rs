@@ -136,6 +136,10 @@ pub enum Method {
     Lhs,
     /// The first `count` points of the Sobol sequence, scaled to the box min..max.
     Sobol,
+    /// A Saltelli sample of `count` base points (`count (d + 2)` points for d
+    /// parameters), for first-order and total Sobol indices: `sensitivity.csv`
+    /// ([`crate::sensitivity`]).
+    Saltelli,
 }
 
 /// The `[sample]` table.
@@ -148,7 +152,8 @@ pub struct Sample {
     /// Points to draw (lhs, sobol).
     #[serde(default)]
     pub count: Option<usize>,
-    /// Seed of the Latin hypercube. Default 0.
+    /// Seed of the Latin hypercube, and of the bootstrap of a Saltelli sample's
+    /// intervals. Default 0.
     #[serde(default)]
     pub seed: u64,
 }
@@ -779,13 +784,19 @@ impl LoadedPlan {
                 }
                 pts
             }
-            Method::Lhs | Method::Sobol => {
+            Method::Lhs | Method::Sobol | Method::Saltelli => {
                 let s = p.sample.as_ref().expect("method given");
                 let n =
                     s.count.filter(|&n| n > 0).ok_or_else(|| err("sample.count: give the number of points".into()))?;
                 let samples = p.monte_carlo.as_ref().map_or(1, |mc| mc.samples.max(1));
-                if n.saturating_mul(samples).saturating_mul(p.case.len().max(1)) > MAX_RUNS {
+                let per_point = if method == Method::Saltelli { p.parameter.len() + 2 } else { 1 };
+                if n.saturating_mul(per_point).saturating_mul(samples).saturating_mul(p.case.len().max(1)) > MAX_RUNS {
                     return Err(err(format!("sample.count = {n}: too many runs (at most {MAX_RUNS})")));
+                }
+                if method == Method::Saltelli && !p.case.is_empty() {
+                    return Err(err(
+                        "[sample]: a saltelli sample takes no [[case]] (its runs are its own design)".into()
+                    ));
                 }
                 let mut boxes = Vec::new();
                 for (i, q) in p.parameter.iter().enumerate() {
@@ -797,7 +808,11 @@ impl LoadedPlan {
                             return Err(err(format!(
                             "parameter[{i}] (`{}`): a {} sample needs `min` < `max` only (no values, count or step)",
                             q.key,
-                            if method == Method::Lhs { "lhs" } else { "sobol" }
+                            match method {
+                                Method::Lhs => "lhs",
+                                Method::Sobol => "sobol",
+                                _ => "saltelli",
+                            }
                         )))
                         }
                     }
@@ -805,10 +820,11 @@ impl LoadedPlan {
                 if boxes.is_empty() {
                     return Err(err("[sample]: an lhs or sobol sample needs at least one [[parameter]]".into()));
                 }
-                let unit = if method == Method::Lhs {
-                    latin_hypercube(n, boxes.len(), s.seed)
-                } else {
-                    sobol::sobol(n, boxes.len()).map_err(|m| err(format!("[sample]: {m}")))?
+                let unit = match method {
+                    Method::Lhs => latin_hypercube(n, boxes.len(), s.seed),
+                    Method::Sobol => sobol::sobol(n, boxes.len()).map_err(|m| err(format!("[sample]: {m}")))?,
+                    _ => crate::sensitivity::saltelli_points(n, boxes.len())
+                        .map_err(|m| err(format!("[sample]: {m}")))?,
                 };
                 unit.iter()
                     .map(|u| {

@@ -108,6 +108,9 @@ pub struct StudyInfo {
     pub samples: usize,
     /// The 2-D grid, when the parameters form one: `(key_1, values_1, key_2, values_2)`.
     pub grid2: Option<(String, Vec<f64>, String, Vec<f64>)>,
+    /// A Saltelli sample's bootstrap seed (None: not a Saltelli sample).
+    #[serde(default)]
+    pub saltelli: Option<u64>,
 }
 
 /// What a sweep did.
@@ -356,6 +359,12 @@ pub fn run_sweep(plan: &LoadedPlan, out: &Path, opts: &Options) -> Result<SweepO
         points: list.points,
         samples: list.samples,
         grid2: list.grid2.clone(),
+        saltelli: plan
+            .plan
+            .sample
+            .as_ref()
+            .filter(|s| s.method == crate::plan::Method::Saltelli && plan.plan.case.is_empty())
+            .map(|s| s.seed),
     };
     let _lock = prepare(out, &info)?;
     let chosen: Vec<usize> =
@@ -397,11 +406,78 @@ fn assemble(out: &Path, info: &StudyInfo, opts: &Options) -> Result<Vec<RunRecor
         if info.samples > 1 {
             write_distribution(&out.join("distribution.csv"), info, &done)?;
         }
+        let sensitivity = match info.saltelli {
+            Some(seed) => write_sensitivity(&out.join("sensitivity.csv"), info, &done, seed)?,
+            None => Vec::new(),
+        };
         if !opts.no_figures {
             sweep_figures(&out.join("figures"), info, &done)?;
+            for (metric, indices, groups) in &sensitivity {
+                figures::sensitivity(
+                    &out.join("figures"),
+                    &format!("sensitivity_{}", figures::stem(metric)),
+                    &format!("Sobol indices of {metric}{} ({groups} base points)", mean_note(info)),
+                    &info.parameter_columns,
+                    indices,
+                )?;
+            }
         }
     }
     Ok(done)
+}
+
+fn mean_note(info: &StudyInfo) -> String {
+    if info.samples > 1 {
+        format!(", mean of {} draws", info.samples)
+    } else {
+        String::new()
+    }
+}
+
+/// The indices of a metric: its name, one [`Indices`] per parameter, and the
+/// base points used.
+type MetricIndices = (String, Vec<crate::sensitivity::Indices>, usize);
+
+/// Writes sensitivity.csv of a Saltelli sweep: for every metric and parameter the
+/// first-order and total Sobol indices with their 95 % bootstrap intervals.
+fn write_sensitivity(path: &Path, info: &StudyInfo, records: &[RunRecord], seed: u64) -> Result<Vec<MetricIndices>> {
+    let d = info.parameter_columns.len();
+    let mut w = csv::Writer::from_writer(Vec::new());
+    let head = ["metric", "parameter", "first", "first_lo", "first_hi", "total", "total_lo", "total_hi", "base_points"];
+    w.write_record(head).map_err(|e| Error::write(path, e))?;
+    let mut out = Vec::new();
+    for m in &info.metrics {
+        // One value a point: the metric, or its mean over the point's draws; NaN
+        // where a run of the point did not end well.
+        let f: Vec<f64> = (0..info.points)
+            .map(|point| {
+                let v: Vec<f64> = records[point * info.samples..(point + 1) * info.samples]
+                    .iter()
+                    .map(|r| if r.status == Status::Ok { r.metric(m).unwrap_or(f64::NAN) } else { f64::NAN })
+                    .collect();
+                v.iter().sum::<f64>() / v.len() as f64
+            })
+            .collect();
+        let (indices, groups) = crate::sensitivity::sobol_indices(&f, d, seed);
+        for (p, ix) in info.parameter_columns.iter().zip(&indices) {
+            let row = [
+                m.clone(),
+                p.clone(),
+                number(Some(ix.first)),
+                number(Some(ix.first_ci[0])),
+                number(Some(ix.first_ci[1])),
+                number(Some(ix.total)),
+                number(Some(ix.total_ci[0])),
+                number(Some(ix.total_ci[1])),
+                groups.to_string(),
+            ];
+            w.write_record(&row).map_err(|e| Error::write(path, e))?;
+        }
+        out.push((m.clone(), indices, groups));
+    }
+    let bytes = w.into_inner().map_err(|e| Error::write(path, e))?;
+    write_atomic(path, &bytes)?;
+    Ok(out)
 }
 
 /// The CSV cell of a stored TOML text (strings unquoted).
