@@ -345,14 +345,14 @@ pub struct Objective {
     /// `"max"`, `"min"` or `"target"`.
     pub sense: Sense,
     /// The target of `sense = "target"`, in the metric's unit.
-    #[serde(default)]
+    #[serde(default, skip_serializing_if = "Option::is_none")]
     pub value: Option<f64>,
     /// With `[monte_carlo]`: the statistic over each candidate's draws that is
     /// optimised. Default `"mean"`; refused without `[monte_carlo]`.
-    #[serde(default)]
+    #[serde(default, skip_serializing_if = "Option::is_none")]
     pub statistic: Option<Statistic>,
     /// The threshold of `statistic = "fraction_above"`, in the metric's unit.
-    #[serde(default)]
+    #[serde(default, skip_serializing_if = "Option::is_none")]
     pub threshold: Option<f64>,
 }
 
@@ -369,10 +369,10 @@ pub struct Constraint {
     #[serde(default)]
     pub max: Option<f64>,
     /// With `[monte_carlo]`: the statistic bounded. Default `"mean"`.
-    #[serde(default)]
+    #[serde(default, skip_serializing_if = "Option::is_none")]
     pub statistic: Option<Statistic>,
     /// The threshold of `statistic = "fraction_above"`.
-    #[serde(default)]
+    #[serde(default, skip_serializing_if = "Option::is_none")]
     pub threshold: Option<f64>,
 }
 
