@@ -65,8 +65,11 @@ struct SweepArgs {
     /// Output folder; the same command again resumes it, skipping the runs it has.
     #[arg(long, value_name = "DIR", required = true)]
     out: Option<PathBuf>,
-    /// Run only slice K of N (runs i with i mod N = K - 1), e.g. --shard 3/16.
-    #[arg(long, value_name = "K/N")]
+    /// Run only slice K of N (runs i with i mod N = K - 1), e.g. --shard 3/16; `auto`
+    /// reads K and N from a SLURM job array (SLURM_ARRAY_TASK_ID, 1-N), `auto/N` takes
+    /// K from SLURM_ARRAY_TASK_ID or a Kubernetes JOB_COMPLETION_INDEX (0-based) and N
+    /// as given (docs/cluster.md).
+    #[arg(long, value_name = "K/N|auto|auto/N")]
     shard: Option<String>,
     #[command(flatten)]
     study: StudyOptions,
@@ -107,6 +110,10 @@ struct OptimizeArgs {
     /// Output folder; the same command again resumes it.
     #[arg(long, value_name = "DIR")]
     out: PathBuf,
+    /// Refused: an optimisation runs on one node, each generation bred from the one
+    /// before (docs/cluster.md); give it every core of the node with --threads.
+    #[arg(long, value_name = "K/N|auto")]
+    shard: Option<String>,
     #[command(flatten)]
     study: StudyOptions,
 }
@@ -347,15 +354,19 @@ fn run_command(cli: Cli) -> Result<(), Error> {
             study(Ok(netcast_study::cli::Command::Merge { dirs, out, options: options(&s) }))
         }
         Command::Sweep(a) => {
-            study(a.shard.as_deref().map(str::parse).transpose().map(|shard| netcast_study::cli::Command::Sweep {
+            let shard = a.shard.as_deref().map(|s| {
+                s.parse::<netcast_study::ShardArg>().and_then(|s| s.resolve(&netcast_study::shard::process_environment))
+            });
+            study(shard.transpose().map(|shard| netcast_study::cli::Command::Sweep {
                 plan: a.plan.expect("clap requires the plan"),
                 out: a.out.expect("clap requires --out"),
                 options: netcast_study::Options { shard, ..options(&a.study) },
             }))
         }
-        Command::Optimize(a) => {
-            study(Ok(netcast_study::cli::Command::Optimize { plan: a.plan, out: a.out, options: options(&a.study) }))
-        }
+        Command::Optimize(a) => study(match a.shard {
+            Some(_) => Err(netcast_study::shard::optimize_runs_on_one_node()),
+            None => Ok(netcast_study::cli::Command::Optimize { plan: a.plan, out: a.out, options: options(&a.study) }),
+        }),
         Command::Paper(a) => {
             let base = scenario_file::load(None, &a.overrides.set)?;
             let cases: Vec<(String, Scenario)> =

@@ -2,18 +2,19 @@
 //! any front end that wants them whole:
 //!
 //! ```text
-//! sweep PLAN.toml --out DIR [--shard K/N] [--threads N] [--limit N] [--quiet] [--no-figures]
+//! sweep PLAN.toml --out DIR [--shard K/N|auto|auto/N] [--threads N] [--limit N] [--quiet] [--no-figures]
 //! sweep merge DIR... --out DIR
 //! optimize PLAN.toml --out DIR [--threads N] [--limit N] [--quiet] [--no-figures]
 //! ```
 
 use crate::error::{Error, Result};
-use crate::{merge, run_optimize, run_sweep, LoadedPlan, Options, Shard};
+use crate::shard::{process_environment, ShardArg};
+use crate::{merge, run_optimize, run_sweep, LoadedPlan, Options};
 use std::path::PathBuf;
 
 /// The usage text.
 pub const USAGE: &str = "usage:
-  netcast-study sweep PLAN.toml --out DIR [--shard K/N] [--threads N] [--limit N] [--quiet] [--no-figures]
+  netcast-study sweep PLAN.toml --out DIR [--shard K/N|auto|auto/N] [--threads N] [--limit N] [--quiet] [--no-figures]
   netcast-study sweep merge DIR... --out DIR
   netcast-study optimize PLAN.toml --out DIR [--threads N] [--limit N] [--quiet] [--no-figures]";
 
@@ -64,6 +65,7 @@ pub fn parse(args: &[String]) -> Result<Command> {
     }
     let mut options = Options::default();
     let mut out = None;
+    let mut shard = None;
     let mut free = Vec::new();
     let mut i = 0;
     while i < rest.len() {
@@ -74,7 +76,7 @@ pub fn parse(args: &[String]) -> Result<Command> {
         };
         match a {
             "--out" | "-o" => out = Some(PathBuf::from(value()?)),
-            "--shard" => options.shard = Some(value()?.parse::<Shard>()?),
+            "--shard" => shard = Some(value()?.parse::<ShardArg>()?),
             "--threads" | "-j" => {
                 let v = value()?;
                 options.threads = Some(v.parse().map_err(|_| usage(&format!("--threads `{v}`: not a count")))?)
@@ -91,6 +93,17 @@ pub fn parse(args: &[String]) -> Result<Command> {
         i += 1;
     }
     let out = out.ok_or_else(|| usage("give the output folder with --out DIR"))?;
+    if shard.is_some() {
+        if is_merge {
+            return Err(usage("sweep merge takes no --shard: it joins the folders of every slice"));
+        }
+        if verb == "optimize" {
+            return Err(crate::shard::optimize_runs_on_one_node());
+        }
+    }
+    if verb == "sweep" {
+        options.shard = shard.map(|s: ShardArg| s.resolve(&process_environment)).transpose()?;
+    }
     match (verb.as_str(), is_merge) {
         ("sweep", true) => {
             if free.is_empty() {

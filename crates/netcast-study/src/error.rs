@@ -41,9 +41,15 @@ pub enum Error {
     /// An output folder holds runs of another study, or shards that do not fit together.
     #[error("{0}")]
     Mismatch(String),
-    /// A `--shard` argument is not `K/N` with 1 <= K <= N.
-    #[error("--shard `{0}`: expected K/N with 1 <= K <= N, e.g. --shard 2/8")]
+    /// A `--shard` argument is not `K/N` with 1 <= K <= N, `auto` or `auto/N`.
+    #[error("--shard `{0}`: expected K/N with 1 <= K <= N (e.g. --shard 2/8), auto, or auto/N")]
     Shard(String),
+    /// `--shard auto` found no job array, or one that does not map onto slices.
+    #[error("{0}")]
+    ShardAuto(String),
+    /// An optimisation was given `--shard`: it runs on one node.
+    #[error("{0}")]
+    OneNode(String),
 }
 
 impl Error {

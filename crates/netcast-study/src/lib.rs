@@ -15,6 +15,7 @@
 //!
 //! - [`plan`]: the plan file and the run list it makes.
 //! - [`runner`]: sweeps, resume, shards, merge, results.csv and statistics.
+//! - [`shard`]: `--shard K/N`, and `--shard auto` from a SLURM or Kubernetes job array.
 //! - [`optimize`]: NSGA-II over the scenario, the Pareto set, the best scenarios.
 //! - [`nsga2`]: the algorithm itself, on plain functions.
 //! - [`record`]: one run's stored result, written atomically.
@@ -36,9 +37,11 @@ pub mod record;
 /// The seeded random numbers, shared with the core (`netcast_core::rng`).
 pub use netcast_core::rng;
 pub mod runner;
+pub mod shard;
 pub mod sobol;
 
 pub use error::{Error, Result};
 pub use optimize::{run_optimize, OptimizeOutcome};
 pub use plan::{LoadedPlan, Plan};
 pub use runner::{merge, run_sweep, Options, Shard, SweepOutcome};
+pub use shard::ShardArg;

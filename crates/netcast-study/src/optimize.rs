@@ -99,7 +99,7 @@ pub fn run_optimize(plan: &LoadedPlan, out: &Path, opts: &Options) -> Result<Opt
         ));
     }
     if opts.shard.is_some() {
-        return Err(Error::Mismatch("--shard slices sweeps; an optimisation runs its generations in turn".into()));
+        return Err(crate::shard::optimize_runs_on_one_node());
     }
     let s = settings(plan);
     let bounds: Vec<(f64, f64)> = p.variable.iter().map(|v| (v.min, v.max)).collect();
