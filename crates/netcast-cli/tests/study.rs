@@ -103,3 +103,91 @@ fn optimize_writes_pareto_set_and_best_scenarios() {
     assert_eq!(o.status.code(), Some(1));
     assert!(String::from_utf8_lossy(&o.stderr).contains("populaton"));
 }
+
+/// The job-array variables `--shard auto` reads, removed from a child's environment
+/// so that a test run inside a job array sees only what the test gives it.
+const ARRAY_VARS: [&str; 6] = [
+    "SLURM_ARRAY_TASK_ID",
+    "SLURM_ARRAY_TASK_COUNT",
+    "SLURM_ARRAY_TASK_MIN",
+    "SLURM_ARRAY_TASK_MAX",
+    "SLURM_JOB_ID",
+    "JOB_COMPLETION_INDEX",
+];
+
+fn in_array(vars: &[(&str, &str)]) -> Command {
+    let mut c = netcast();
+    for v in ARRAY_VARS {
+        c.env_remove(v);
+    }
+    c.envs(vars.iter().copied());
+    c
+}
+
+#[test]
+fn shard_auto_takes_the_slice_from_the_job_array_and_the_slices_merge() {
+    let dir = tempfile::tempdir().unwrap();
+    let plan = dir.path().join("plan.toml");
+    std::fs::write(&plan, PLAN).unwrap();
+    let p = plan.to_str().unwrap();
+    let whole = dir.path().join("whole");
+    assert!(netcast().args(["-q", "sweep", p, "--out", whole.to_str().unwrap()]).status().unwrap().success());
+    // Three slices: two as tasks of a SLURM array 1-3, the third as pod 2 of a
+    // Kubernetes Indexed Job of 3 completions.
+    let shards: Vec<String> = (1..=3).map(|k| dir.path().join(format!("s{k}")).to_str().unwrap().to_string()).collect();
+    for k in 1..=2 {
+        let id = k.to_string();
+        let env = [("SLURM_ARRAY_TASK_ID", id.as_str()), ("SLURM_ARRAY_TASK_COUNT", "3")];
+        let o = in_array(&env).args(["-q", "sweep", p, "--out", &shards[k - 1], "--shard", "auto"]).output().unwrap();
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    }
+    let o = in_array(&[("JOB_COMPLETION_INDEX", "2")])
+        .args(["-q", "sweep", p, "--out", &shards[2], "--shard", "auto/3"])
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    for (k, d) in shards.iter().enumerate() {
+        let info: serde_json::Value =
+            serde_json::from_slice(&std::fs::read(Path::new(d).join("study.json")).unwrap()).unwrap();
+        assert_eq!(info["shard"], serde_json::json!({ "number": k + 1, "count": 3 }), "{d}");
+    }
+    let merged = dir.path().join("merged");
+    let mut args = vec!["-q", "sweep", "merge"];
+    args.extend(shards.iter().map(String::as_str));
+    args.extend(["--out", merged.to_str().unwrap()]);
+    assert!(netcast().args(&args).status().unwrap().success());
+    assert_eq!(std::fs::read(merged.join("results.csv")).unwrap(), std::fs::read(whole.join("results.csv")).unwrap());
+}
+
+#[test]
+fn shard_auto_outside_a_job_array_is_refused_naming_the_variables() {
+    let dir = tempfile::tempdir().unwrap();
+    let plan = dir.path().join("plan.toml");
+    std::fs::write(&plan, PLAN).unwrap();
+    let out = dir.path().join("out");
+    let args = ["sweep", plan.to_str().unwrap(), "--out", out.to_str().unwrap(), "--shard", "auto"];
+    let o = in_array(&[]).args(args).output().unwrap();
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(1), "{err}");
+    assert!(err.contains("SLURM_ARRAY_TASK_ID") && err.contains("JOB_COMPLETION_INDEX"), "{err}");
+    assert!(!out.exists(), "a refused sweep wrote {}", out.display());
+    // A task resubmitted alone (sbatch --array=3) must be given the count.
+    let alone = [
+        ("SLURM_ARRAY_TASK_ID", "3"),
+        ("SLURM_ARRAY_TASK_COUNT", "1"),
+        ("SLURM_ARRAY_TASK_MIN", "3"),
+        ("SLURM_ARRAY_TASK_MAX", "3"),
+    ];
+    let o = in_array(&alone).args(args).output().unwrap();
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(1), "{err}");
+    assert!(err.contains("--shard auto/N"), "{err}");
+    // An optimisation runs on one node, and says why.
+    let o = in_array(&alone)
+        .args(["optimize", plan.to_str().unwrap(), "--out", out.to_str().unwrap(), "--shard", "auto"])
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(1), "{err}");
+    assert!(err.contains("runs on one node") && err.contains("generation"), "{err}");
+}

@@ -201,3 +201,35 @@ pub fn execute(cmd: &Command) -> Result<i32> {
         }
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn args(s: &str) -> Vec<String> {
+        s.split_whitespace().map(String::from).collect()
+    }
+
+    #[test]
+    fn merge_refuses_a_shard_instead_of_ignoring_it() {
+        let e = parse(&args("sweep merge a b --out m --shard 1/2")).unwrap_err().to_string();
+        assert!(e.contains("sweep merge takes no --shard"), "{e}");
+        assert!(parse(&args("sweep merge a b --out m")).is_ok());
+    }
+
+    #[test]
+    fn optimize_refuses_any_shard_saying_it_runs_on_one_node() {
+        for s in ["1/2", "auto", "auto/4"] {
+            let e = parse(&args(&format!("optimize p.toml --out o --shard {s}"))).unwrap_err();
+            assert!(matches!(e, Error::OneNode(_)), "{s}: {e}");
+        }
+    }
+
+    #[test]
+    fn a_fixed_shard_is_kept() {
+        let Command::Sweep { options, .. } = parse(&args("sweep p.toml --out o --shard 2/5")).unwrap() else {
+            panic!("a sweep")
+        };
+        assert_eq!(options.shard, Some(crate::Shard { number: 2, count: 5 }));
+    }
+}
