@@ -220,7 +220,7 @@ wait_gone() {
 stored() { find "$1/runs" -maxdepth 1 -name 'r*.json' 2>/dev/null | wc -l; }
 same() {
     cmp -s "$1" "$2" || {
-        diff "$1" "$2" | head -n 20
+        diff "$1" "$2" | head -n 20 || true
         fail "$2 differs from $1"
     }
 }
