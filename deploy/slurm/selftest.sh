@@ -33,6 +33,9 @@ fail() {
     exit 1
 }
 
+[ "$(id -u)" -eq 0 ] ||
+    fail "run as root: it installs packages, and slurmd and munged run as root (uid $(id -u) here)"
+
 # --- 0. The binary under test -------------------------------------------------
 if [ -z "${NETCAST:-}" ]; then
     say "building netcast (cargo build --release -p netcast-cli)"
@@ -266,14 +269,16 @@ kept=$(stored "$two/shard-1")
 say "task ${array}_1: $(job_state "${array}_1") with $kept of $per runs stored"
 [ "$(job_state "${array}_1")" = CANCELLED ] || fail "task ${array}_1 is $(job_state "${array}_1"), not CANCELLED"
 [ "$kept" -ge 2 ] && [ "$kept" -lt "$per" ] || fail "slice 1 holds $kept of $per runs: not cancelled midway"
-grep -q "interrupted by SIGTERM" "$two"/logs/sweep-"${array}"_1.out ||
+stopped=$(grep "interrupted by SIGTERM" "$two"/logs/sweep-"${array}"_1.out) ||
     fail "the log of task ${array}_1 does not say it stopped on SIGTERM"
+say "its log: $stopped"
 (cd "$two/shard-1/runs" && sha256sum r*.json) >"$state/kept.sha256"
 wait_gone "$array"
 wait_gone "$merge" 60
 [ "$(job_state "$merge")" = CANCELLED ] || fail "merge $merge is $(job_state "$merge"), not cancelled with its failed dependency"
 [ ! -e "$two/merged/results.csv" ] || fail "a merge was written although slice 1 was cancelled"
-say "the rest of the array ended ($(array_states "$array" | sort | uniq -c | xargs)); merge $merge CANCELLED (dependency never satisfied)"
+reason=$(scontrol -o show job "$merge" | grep -o 'Reason=[^ ]*' | cut -d= -f2)
+say "the rest of the array ended ($(array_states "$array" | sort | uniq -c | xargs)); merge $merge CANCELLED ($reason)"
 
 ids=$("$here/submit.sh" --tasks 1 "$plan" "$two" "$slices" --lanes 1 --no-figures) || fail "submit.sh --tasks 1 failed"
 read -r again merge <<<"$ids"
