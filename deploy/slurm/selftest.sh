@@ -42,9 +42,10 @@ if [ -z "${NETCAST:-}" ]; then
     (cd "$repo" && cargo build --release --quiet -p netcast-cli)
     NETCAST=$repo/target/release/netcast
 fi
-NETCAST=$(realpath "$NETCAST")
-[ -x "$NETCAST" ] || fail "NETCAST=$NETCAST is not an executable"
+NETCAST=$(realpath -m -- "$NETCAST")
+[ -f "$NETCAST" ] && [ -x "$NETCAST" ] || fail "NETCAST=$NETCAST is not an executable"
 export NETCAST
+say "testing $NETCAST ($("$NETCAST" --version))"
 
 # --- 1. SLURM and munge -------------------------------------------------------
 missing=
