@@ -2,18 +2,19 @@
 //! any front end that wants them whole:
 //!
 //! ```text
-//! sweep PLAN.toml --out DIR [--shard K/N] [--threads N] [--limit N] [--quiet] [--no-figures]
+//! sweep PLAN.toml --out DIR [--shard K/N|auto|auto/N] [--threads N] [--limit N] [--quiet] [--no-figures]
 //! sweep merge DIR... --out DIR
 //! optimize PLAN.toml --out DIR [--threads N] [--limit N] [--quiet] [--no-figures]
 //! ```
 
 use crate::error::{Error, Result};
-use crate::{merge, run_optimize, run_sweep, LoadedPlan, Options, Shard};
+use crate::shard::{process_environment, ShardArg};
+use crate::{merge, run_optimize, run_sweep, LoadedPlan, Options};
 use std::path::PathBuf;
 
 /// The usage text.
 pub const USAGE: &str = "usage:
-  netcast-study sweep PLAN.toml --out DIR [--shard K/N] [--threads N] [--limit N] [--quiet] [--no-figures]
+  netcast-study sweep PLAN.toml --out DIR [--shard K/N|auto|auto/N] [--threads N] [--limit N] [--quiet] [--no-figures]
   netcast-study sweep merge DIR... --out DIR
   netcast-study optimize PLAN.toml --out DIR [--threads N] [--limit N] [--quiet] [--no-figures]";
 
@@ -64,6 +65,7 @@ pub fn parse(args: &[String]) -> Result<Command> {
     }
     let mut options = Options::default();
     let mut out = None;
+    let mut shard = None;
     let mut free = Vec::new();
     let mut i = 0;
     while i < rest.len() {
@@ -74,7 +76,7 @@ pub fn parse(args: &[String]) -> Result<Command> {
         };
         match a {
             "--out" | "-o" => out = Some(PathBuf::from(value()?)),
-            "--shard" => options.shard = Some(value()?.parse::<Shard>()?),
+            "--shard" => shard = Some(value()?.parse::<ShardArg>()?),
             "--threads" | "-j" => {
                 let v = value()?;
                 options.threads = Some(v.parse().map_err(|_| usage(&format!("--threads `{v}`: not a count")))?)
@@ -91,6 +93,17 @@ pub fn parse(args: &[String]) -> Result<Command> {
         i += 1;
     }
     let out = out.ok_or_else(|| usage("give the output folder with --out DIR"))?;
+    if shard.is_some() {
+        if is_merge {
+            return Err(usage("sweep merge takes no --shard: it joins the folders of every slice"));
+        }
+        if verb == "optimize" {
+            return Err(crate::shard::optimize_runs_on_one_node());
+        }
+    }
+    if verb == "sweep" {
+        options.shard = shard.map(|s: ShardArg| s.resolve(&process_environment)).transpose()?;
+    }
     match (verb.as_str(), is_merge) {
         ("sweep", true) => {
             if free.is_empty() {
@@ -186,5 +199,37 @@ pub fn execute(cmd: &Command) -> Result<i32> {
             }
             Ok(0)
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn args(s: &str) -> Vec<String> {
+        s.split_whitespace().map(String::from).collect()
+    }
+
+    #[test]
+    fn merge_refuses_a_shard_instead_of_ignoring_it() {
+        let e = parse(&args("sweep merge a b --out m --shard 1/2")).unwrap_err().to_string();
+        assert!(e.contains("sweep merge takes no --shard"), "{e}");
+        assert!(parse(&args("sweep merge a b --out m")).is_ok());
+    }
+
+    #[test]
+    fn optimize_refuses_any_shard_saying_it_runs_on_one_node() {
+        for s in ["1/2", "auto", "auto/4"] {
+            let e = parse(&args(&format!("optimize p.toml --out o --shard {s}"))).unwrap_err();
+            assert!(matches!(e, Error::OneNode(_)), "{s}: {e}");
+        }
+    }
+
+    #[test]
+    fn a_fixed_shard_is_kept() {
+        let Command::Sweep { options, .. } = parse(&args("sweep p.toml --out o --shard 2/5")).unwrap() else {
+            panic!("a sweep")
+        };
+        assert_eq!(options.shard, Some(crate::Shard { number: 2, count: 5 }));
     }
 }

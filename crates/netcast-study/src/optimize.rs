@@ -188,7 +188,7 @@ pub fn run_optimize(plan: &LoadedPlan, out: &Path, opts: &Options) -> Result<Opt
         return Err(err("an optimisation plan takes no [[parameter]], [[case]] or [sample]: use `sweep`"));
     }
     if opts.shard.is_some() {
-        return Err(Error::Mismatch("--shard slices sweeps; an optimisation runs its generations in turn".into()));
+        return Err(crate::shard::optimize_runs_on_one_node());
     }
     let s = settings(plan);
     let mc = p.monte_carlo.is_some();
