@@ -330,7 +330,7 @@ where
         let mut chart = ChartBuilder::on(root)
             .caption(title, (FONT, 20))
             .margin(14)
-            .x_label_area_size(120)
+            .x_label_area_size(50)
             .y_label_area_size(60)
             .build_cartesian_2d(0f64..n as f64, bottom..top)?;
         chart
@@ -345,7 +345,7 @@ where
                     String::new()
                 }
             })
-            .x_label_style((FONT, 13).into_font().transform(FontTransform::Rotate90))
+            .x_label_style((FONT, 13))
             .y_desc("index")
             .label_style((FONT, 15))
             .draw()?;
