@@ -341,6 +341,7 @@ fn run_command(cli: Cli) -> Result<(), Error> {
         no_figures: s.no_figures,
         shard: None,
         lanes: s.lanes,
+        stop: netcast_core::stop::Token::default(),
     };
     match cli.command {
         Command::Sweep(SweepArgs { merge: Some(SweepCommand::Merge { dirs, out, study: s }), .. }) => {
@@ -547,7 +548,7 @@ fn fly_ensembles(cases: &[(String, Scenario)], k: usize, seed: u64, lanes: Lanes
     let (bar, tick) = progress.bar("ensemble");
     let done = AtomicUsize::new(0);
     let on_done = || tick((done.fetch_add(1, Ordering::Relaxed) + 1) as f64 / total);
-    let ensembles = ensemble::fly(cases, k, seed, lanes, &on_done);
+    let ensembles = ensemble::fly(cases, k, seed, lanes, &on_done, &netcast_core::stop::Token::default());
     bar.finish_and_clear();
     ensembles
 }

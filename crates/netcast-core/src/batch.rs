@@ -38,6 +38,7 @@ use crate::lane::{F64x, Real};
 use crate::model::Model;
 use crate::scenario::Scenario;
 use crate::sim::{Cadence, RunOutput, SimError, Simulation};
+use crate::stop::Token;
 use rayon::prelude::*;
 
 /// How many flights share one SIMD vector.
@@ -104,6 +105,17 @@ pub fn batch_key(s: &Scenario) -> Option<String> {
 /// order given. `on_done` is called once per finished flight (from any thread),
 /// for progress bars.
 pub fn fly(scenarios: &[Scenario], lanes: Lanes, on_done: &(dyn Fn() + Sync)) -> Vec<Result<RunOutput, SimError>> {
+    fly_with(scenarios, lanes, on_done, &Token::default())
+}
+
+/// [`fly`], stopped by `stop` as well as by the process-wide request: the flights
+/// not finished then end with [`SimError::Interrupted`].
+pub fn fly_with(
+    scenarios: &[Scenario],
+    lanes: Lanes,
+    on_done: &(dyn Fn() + Sync),
+    stop: &Token,
+) -> Vec<Result<RunOutput, SimError>> {
     let width = lanes.width();
     // Group the flights by key, in order of first appearance; cut each group into
     // full batches; the rest fly alone.
@@ -133,10 +145,10 @@ pub fn fly(scenarios: &[Scenario], lanes: Lanes, on_done: &(dyn Fn() + Sync)) ->
         .map(|job| {
             let batch: Vec<Scenario> = job.iter().map(|&i| scenarios[i].clone()).collect();
             let results = match job.len() {
-                1 => vec![Simulation::new(&batch[0]).and_then(Simulation::run)],
-                2 => fly_lanes::<F64x<2>>(&batch),
-                4 => fly_lanes::<F64x<4>>(&batch),
-                8 => fly_lanes::<F64x<8>>(&batch),
+                1 => vec![Simulation::new(&batch[0]).and_then(|s| s.with_stop(stop.clone()).run())],
+                2 => fly_lanes::<F64x<2>>(&batch, stop),
+                4 => fly_lanes::<F64x<4>>(&batch, stop),
+                8 => fly_lanes::<F64x<8>>(&batch, stop),
                 n => unreachable!("a batch of {n} lanes"),
             };
             for _ in job {
@@ -153,9 +165,9 @@ pub fn fly(scenarios: &[Scenario], lanes: Lanes, on_done: &(dyn Fn() + Sync)) ->
 }
 
 /// Flies one full batch.
-fn fly_lanes<R: Real>(batch: &[Scenario]) -> Vec<Result<RunOutput, SimError>> {
+fn fly_lanes<R: Real>(batch: &[Scenario], stop: &Token) -> Vec<Result<RunOutput, SimError>> {
     match Simulation::<R>::batch(batch) {
-        Ok(sim) => sim.run_lanes(),
+        Ok(sim) => sim.with_stop(stop.clone()).run_lanes(),
         Err(e) => batch.iter().map(|_| Err(e.clone())).collect(),
     }
 }

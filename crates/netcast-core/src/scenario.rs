@@ -761,45 +761,7 @@ impl Scenario {
     pub fn set(&mut self, path: &str, value: &str) -> Result<(), ScenarioError> {
         let parsed: toml::Value = parse_value(value);
         let mut root = toml::Value::try_from(&*self).expect("a scenario always serialises");
-        let keys: Vec<&str> = path.split('.').collect();
-        if keys.iter().any(|k| k.is_empty()) {
-            return Err(ScenarioError::UnknownKey { key: path.into(), hint: String::new() });
-        }
-        let mut slot = &mut root;
-        for (depth, k) in keys.iter().enumerate() {
-            let here = keys[..depth].join(".");
-            slot = match slot {
-                toml::Value::Table(t) => {
-                    if !t.contains_key(*k) {
-                        let names: Vec<&str> = t.keys().map(|s| s.as_str()).collect();
-                        let at = if here.is_empty() { String::from("the top level") } else { format!("`{here}`") };
-                        return Err(ScenarioError::UnknownKey {
-                            key: path.into(),
-                            hint: format!(" (keys at {at}: {})", names.join(", ")),
-                        });
-                    }
-                    t.get_mut(*k).expect("checked above")
-                }
-                toml::Value::Array(a) => {
-                    let len = a.len();
-                    match k.parse::<usize>() {
-                        Ok(ix) if ix < len => &mut a[ix],
-                        _ => {
-                            return Err(ScenarioError::UnknownKey {
-                                key: path.into(),
-                                hint: format!(" (`{here}` is a list: index 0..{len})"),
-                            })
-                        }
-                    }
-                }
-                _ => {
-                    return Err(ScenarioError::UnknownKey {
-                        key: path.into(),
-                        hint: format!(" (`{here}` is a value, not a table)"),
-                    })
-                }
-            };
-        }
+        let slot = slot_of(&mut root, path)?;
         // Integers are accepted where a float is expected.
         *slot = match (&*slot, parsed) {
             (toml::Value::Float(_), toml::Value::Integer(i)) => toml::Value::Float(i as f64),
@@ -813,6 +775,70 @@ impl Scenario {
             Err(e) => Err(ScenarioError::WrongType { key: path.into(), message: e.message().to_string() }),
         }
     }
+}
+
+impl Scenario {
+    /// The value of one field by its dotted key path, as [`Scenario::set`] names
+    /// it (`belts.force`, `pilots.speed.2`, `pilots.speed` for the whole list); an
+    /// unknown key gets the same error as `set`.
+    ///
+    /// ```
+    /// use netcast_core::Scenario;
+    /// let s = Scenario::default();
+    /// assert_eq!(s.get("belts.force").unwrap().as_float(), Some(s.belts.force));
+    /// assert_eq!(s.get("pilots.speed.2").unwrap().as_float(), Some(s.pilots.speed[2]));
+    /// let e = s.get("belts.forse").unwrap_err().to_string();
+    /// assert!(e.starts_with("unknown key `belts.forse` (keys at `belts`: "), "{e}");
+    /// ```
+    pub fn get(&self, path: &str) -> Result<toml::Value, ScenarioError> {
+        let mut root = toml::Value::try_from(self).expect("a scenario always serialises");
+        slot_of(&mut root, path).map(|v| v.clone())
+    }
+}
+
+/// The value at a dotted key path of a serialised scenario, or the error that
+/// names the key and what the path's level holds.
+fn slot_of<'a>(root: &'a mut toml::Value, path: &str) -> Result<&'a mut toml::Value, ScenarioError> {
+    let keys: Vec<&str> = path.split('.').collect();
+    if keys.iter().any(|k| k.is_empty()) {
+        return Err(ScenarioError::UnknownKey { key: path.into(), hint: String::new() });
+    }
+    let mut slot = root;
+    for (depth, k) in keys.iter().enumerate() {
+        let here = keys[..depth].join(".");
+        slot = match slot {
+            toml::Value::Table(t) => {
+                if !t.contains_key(*k) {
+                    let names: Vec<&str> = t.keys().map(|s| s.as_str()).collect();
+                    let at = if here.is_empty() { String::from("the top level") } else { format!("`{here}`") };
+                    return Err(ScenarioError::UnknownKey {
+                        key: path.into(),
+                        hint: format!(" (keys at {at}: {})", names.join(", ")),
+                    });
+                }
+                t.get_mut(*k).expect("checked above")
+            }
+            toml::Value::Array(a) => {
+                let len = a.len();
+                match k.parse::<usize>() {
+                    Ok(ix) if ix < len => &mut a[ix],
+                    _ => {
+                        return Err(ScenarioError::UnknownKey {
+                            key: path.into(),
+                            hint: format!(" (`{here}` is a list: index 0..{len})"),
+                        })
+                    }
+                }
+            }
+            _ => {
+                return Err(ScenarioError::UnknownKey {
+                    key: path.into(),
+                    hint: format!(" (`{here}` is a value, not a table)"),
+                })
+            }
+        };
+    }
+    Ok(slot)
 }
 
 /// Reads a `--set` value as TOML, or as a bare string when it is not TOML.

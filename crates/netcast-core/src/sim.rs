@@ -309,6 +309,7 @@ pub struct Simulation<R: Real = f64> {
     force_evaluations: Vec<u64>,
     previous_velocity: Vec<R::V3>,
     failed: Vec<Option<SimError>>,
+    stop: crate::stop::Token,
 }
 
 /// The step and output cadence of a scenario, from its model.
@@ -456,6 +457,7 @@ impl<R: Real> Simulation<R> {
             force_evaluations: vec![1; n],
             previous_velocity: Vec::new(),
             failed: vec![None; n],
+            stop: crate::stop::Token::default(),
         };
         sim.previous_velocity = sim.state.velocity.clone();
         let com = centre_of_mass::<R>(&sim.model, &sim.lanes, &sim.state.position, &sim.state.velocity);
@@ -466,6 +468,14 @@ impl<R: Real> Simulation<R> {
             sim.trackers[k].push(0.0, sim.current.spread_area.lane(k), com.position.z().lane(k));
         }
         Ok(sim)
+    }
+
+    /// Stops the run at the first step after `token` is asked to stop (as well as
+    /// on the process-wide request, which every run obeys): it then ends with
+    /// [`SimError::Interrupted`].
+    pub fn with_stop(mut self, token: crate::stop::Token) -> Self {
+        self.stop = token;
+        self
     }
 
     /// The model (of lane 0; every lane shares its topology).
@@ -906,7 +916,7 @@ impl<R: Real> Simulation<R> {
             if self.is_finished() {
                 return;
             }
-            if let Some(signal) = crate::stop::requested() {
+            if let Some(signal) = self.stop.requested() {
                 let time_s = self.state.time;
                 for failed in self.failed.iter_mut().filter(|f| f.is_none()) {
                     *failed = Some(SimError::Interrupted { signal, time_s });

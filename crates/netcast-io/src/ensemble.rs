@@ -84,12 +84,15 @@ pub struct Ensemble {
 /// Flies `flights` draws of each case (case-major: all of the first case, then the
 /// next), flight k of every case with draw k of `seed`: common random numbers, so
 /// that cases compare draw by draw. `on_done` is called once per finished flight.
+/// `stop` (with the process-wide request) ends the flights not finished with
+/// an interruption ([`netcast_core::stop`]).
 pub fn fly(
     cases: &[(String, Scenario)],
     flights: usize,
     seed: u64,
     lanes: Lanes,
     on_done: &(dyn Fn() + Sync),
+    stop: &netcast_core::stop::Token,
 ) -> Vec<Ensemble> {
     let jobs: Vec<(usize, usize)> = (0..cases.len()).flat_map(|c| (0..flights).map(move |k| (c, k))).collect();
     let mut out: Vec<Ensemble> = cases
@@ -99,7 +102,10 @@ pub fn fly(
     let names = metric_names();
     for chunk in jobs.chunks(CHUNK) {
         let drawn: Vec<Scenario> = chunk.iter().map(|&(c, k)| cases[c].1.draw(seed, k)).collect();
-        let results = batch::fly(&drawn, lanes, on_done);
+        if stop.requested().is_some() {
+            break;
+        }
+        let results = batch::fly_with(&drawn, lanes, on_done, stop);
         for ((&(c, k), s), r) in chunk.iter().zip(&drawn).zip(results) {
             out[c].flights.push(flight(k, s, r, names));
         }
@@ -421,6 +427,14 @@ fn write_json(path: &Path, value: &impl Serialize) -> Result<()> {
 /// Writes `ensemble.json`: flights, seed, failed, the dispersion table and the
 /// statistics of every metric.
 pub fn write_ensemble_json(path: &Path, e: &Ensemble) -> Result<()> {
+    let mut text = ensemble_json(e);
+    text.push('\n');
+    std::fs::write(path, text).map_err(|err| Error::write(path, err))
+}
+
+/// The text of `ensemble.json` (without its final newline): what the file holds,
+/// and what the Python module's ensemble statistics are read from.
+pub fn ensemble_json(e: &Ensemble) -> String {
     let file = EnsembleFile {
         version: netcast_core::VERSION,
         case: &e.name,
@@ -431,7 +445,7 @@ pub fn write_ensemble_json(path: &Path, e: &Ensemble) -> Result<()> {
         statistics: STATISTICS,
         metrics: e.stats(),
     };
-    write_json(path, &file)
+    serde_json::to_string_pretty(&file).expect("the statistics serialise")
 }
 
 /// The columns of `flights.csv`: `flight`, the drawn inputs, `status`, the
@@ -451,6 +465,16 @@ pub fn write_flights_csv(path: &Path, e: &Ensemble) -> Result<()> {
     let err = |x: csv::Error| Error::write(path, x);
     let mut w = csv::Writer::from_path(path).map_err(err)?;
     w.write_record(flights_columns(e)).map_err(err)?;
+    for row in flights_rows(e) {
+        w.write_record(&row).map_err(err)?;
+    }
+    w.flush().map_err(|e| Error::write(path, e))
+}
+
+/// The rows of `flights.csv` under [`flights_columns`], as the file's cells: what
+/// the file holds, and what the Python module's per-flight table is read from.
+pub fn flights_rows(e: &Ensemble) -> Vec<Vec<String>> {
+    let mut rows = Vec::with_capacity(e.flights.len());
     for f in &e.flights {
         let mut row = vec![f.index.to_string()];
         row.extend(f.inputs.iter().map(|(_, v)| v.to_string()));
@@ -461,9 +485,9 @@ pub fn write_flights_csv(path: &Path, e: &Ensemble) -> Result<()> {
             row.extend(metric_names().iter().map(|_| String::new()));
         }
         row.push(f.error.as_deref().unwrap_or("").replace(['\n', '\r'], " "));
-        w.write_record(&row).map_err(err)?;
+        rows.push(row);
     }
-    w.flush().map_err(|e| Error::write(path, e))
+    rows
 }
 
 /// The case of a comparison against which the others are differenced.

@@ -70,6 +70,43 @@ pub struct Snapshot {
     pub position: Vec<DVec3>,
 }
 
+impl Snapshot {
+    /// The snapshot of a frame, numbered `index`.
+    pub fn of(f: &Frame<'_>, index: usize) -> Snapshot {
+        Snapshot { t_s: f.state.time, index, released: f.state.payout[0].released, position: f.state.position.clone() }
+    }
+}
+
+/// Watches a run in memory, writing nothing: the topology and the net snapshots
+/// that `snapshots.csv` is written from, and progress. The Python module's
+/// observer.
+pub struct Snapshots<'a> {
+    progress: &'a (dyn Fn(f64) + Sync),
+    /// The model's topology (set at the first frame).
+    pub topology: Topology,
+    /// Snapshots, in time order.
+    pub snapshots: Vec<Snapshot>,
+}
+
+impl<'a> Snapshots<'a> {
+    /// An observer that tells `progress` the fraction done, 0..=1, as the run goes.
+    pub fn new(progress: &'a (dyn Fn(f64) + Sync)) -> Snapshots<'a> {
+        Snapshots { progress, topology: Topology::default(), snapshots: Vec::new() }
+    }
+}
+
+impl Observer for Snapshots<'_> {
+    fn frame(&mut self, f: &Frame<'_>) {
+        if self.topology.kinds.is_empty() {
+            self.topology = Topology::of(f.model);
+        }
+        if let Some(k) = f.snapshot {
+            self.snapshots.push(Snapshot::of(f, k));
+        }
+        (self.progress)(f.progress);
+    }
+}
+
 /// Watches a run: ParaView frames, snapshots, animation frames and progress.
 pub struct Recorder<'a> {
     dir: PathBuf,
@@ -119,18 +156,12 @@ impl Observer for Recorder<'_> {
         if self.topology.kinds.is_empty() {
             self.topology = Topology::of(f.model);
         }
-        let snap = |index| Snapshot {
-            t_s: f.state.time,
-            index,
-            released: f.state.payout[0].released,
-            position: f.state.position.clone(),
-        };
         if let Some(k) = f.snapshot {
-            self.snapshots.push(snap(k));
+            self.snapshots.push(Snapshot::of(f, k));
         }
         if f.row.is_some() {
             if self.row.is_multiple_of(self.every) {
-                self.animation.push(snap(self.row));
+                self.animation.push(Snapshot::of(f, self.row));
             }
             let file = format!("vtk/frame_{:05}.vtp", self.row);
             if self.error.is_none() {

@@ -48,7 +48,10 @@ pub const TIMESERIES_COLUMNS: [&str; 30] = [
     "launched_j",
 ];
 
-fn row_fields(r: &Row) -> [String; 30] {
+/// The values of one row of `timeseries.csv`, in the order of
+/// [`TIMESERIES_COLUMNS`]: what the file holds, before it is formatted (the Python
+/// module's `timeseries` reads them from here).
+pub fn timeseries_row(r: &Row) -> [f64; 30] {
     let e = &r.energy;
     let (p, v) = (r.com.position, r.com.velocity);
     let t = &r.max_tension;
@@ -84,7 +87,10 @@ fn row_fields(r: &Row) -> [String; 30] {
         e.initial_j,
         e.launched_j,
     ]
-    .map(|x| x.to_string())
+}
+
+fn row_fields(r: &Row) -> [String; 30] {
+    timeseries_row(r).map(|x| x.to_string())
 }
 
 fn csv_err(path: &Path) -> impl Fn(csv::Error) -> Error + '_ {
@@ -118,9 +124,15 @@ pub struct SummaryFile<'a> {
     pub scenario: &'a Scenario,
 }
 
+/// The text of `summary.json` (without its final newline): what the file holds,
+/// and what the Python module's `summary` is read from.
+pub fn summary_json(file: &SummaryFile<'_>) -> String {
+    serde_json::to_string_pretty(file).expect("a summary serialises")
+}
+
 /// Writes `summary.json`.
 pub fn write_summary(path: &Path, file: &SummaryFile<'_>) -> Result<()> {
-    let mut text = serde_json::to_string_pretty(file).map_err(|e| Error::write(path, e))?;
+    let mut text = summary_json(file);
     text.push('\n');
     std::fs::write(path, text).map_err(|e| Error::write(path, e))
 }

@@ -20,7 +20,7 @@ use crate::figures;
 use crate::nsga2::{self, Evaluation};
 use crate::plan::{apply, Assignment, LoadedPlan, RunSpec, Sense};
 use crate::record::{fingerprint, fnv1a, write_atomic, RunRecord, Status};
-use crate::runner::{cell, execute, number, prepare, write_results, Options, StudyInfo};
+use crate::runner::{cell, execute, number, prepare, write_results, Options, ResultsTable, StudyInfo};
 use std::path::{Path, PathBuf};
 
 /// What an optimisation did.
@@ -40,6 +40,8 @@ pub struct OptimizeOutcome {
     pub pareto: Vec<usize>,
     /// For each objective: its metric, the best run, its value and its scenario file.
     pub best: Vec<(String, usize, f64, PathBuf)>,
+    /// The table of `results.csv` (every evaluation so far), as written.
+    pub results: ResultsTable,
 }
 
 enum Stop {
@@ -170,7 +172,7 @@ pub fn run_optimize(plan: &LoadedPlan, out: &Path, opts: &Options) -> Result<Opt
         Err(Stop::Error(e)) => return Err(e),
         Err(Stop::Limit) => {
             let done: Vec<RunRecord> = RunRecord::load_all(&runs_dir)?.into_values().collect();
-            write_results(&out.join("results.csv"), &info, &done)?;
+            let results = write_results(&out.join("results.csv"), &info, &done)?;
             return Ok(OptimizeOutcome {
                 out: out.to_path_buf(),
                 evaluations: info.total_runs,
@@ -179,6 +181,7 @@ pub fn run_optimize(plan: &LoadedPlan, out: &Path, opts: &Options) -> Result<Opt
                 complete: false,
                 pareto: Vec::new(),
                 best: Vec::new(),
+                results,
             });
         }
     };
@@ -189,7 +192,7 @@ pub fn run_optimize(plan: &LoadedPlan, out: &Path, opts: &Options) -> Result<Opt
                 .ok_or_else(|| Error::Mismatch(format!("run {i} vanished from {}", runs_dir.display())))
         })
         .collect::<Result<_>>()?;
-    write_results(&out.join("results.csv"), &info, &records)?;
+    let results = write_results(&out.join("results.csv"), &info, &records)?;
     let evals: Vec<Evaluation> = outcome.evaluated.iter().map(|i| i.eval.clone()).collect();
     let refs: Vec<&Evaluation> = evals.iter().collect();
     let mut pareto = nsga2::pareto_set(&refs);
@@ -239,6 +242,7 @@ pub fn run_optimize(plan: &LoadedPlan, out: &Path, opts: &Options) -> Result<Opt
         complete: true,
         pareto: pareto_runs,
         best,
+        results,
     })
 }
 

@@ -77,6 +77,9 @@ pub struct Options {
     /// Flights per SIMD batch ([`netcast_core::batch`]); the results are the same
     /// bits at every width.
     pub lanes: Lanes,
+    /// Stops the study, as SIGINT does, when asked (beside the process-wide
+    /// request): the Python module stops one call's study with it.
+    pub stop: netcast_core::stop::Token,
 }
 
 /// What an output folder holds: written as `study.json`.
@@ -131,6 +134,17 @@ pub struct SweepOutcome {
     pub failed: usize,
     /// Whether every run of the slice is done.
     pub complete: bool,
+    /// The table of `results.csv`, as written.
+    pub results: ResultsTable,
+}
+
+/// The table of `results.csv`: its header and its rows, as the file's cells.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct ResultsTable {
+    /// The header: `run`, the input columns, `status`, the metrics, `error`.
+    pub columns: Vec<String>,
+    /// One row per run, in run order.
+    pub rows: Vec<Vec<String>>,
 }
 
 /// The scenario of one run: the base with the run's overrides and assignments,
@@ -180,15 +194,16 @@ pub fn run_one(base: &Scenario, spec: &RunSpec, fingerprint: String) -> RunRecor
     let start = Instant::now();
     let outcome = match scenario_of(base, spec) {
         Err(e) => Outcome::Invalid(e),
-        Ok(s) => fly_chunk(&[s], Lanes::Fixed(1)).pop().expect("one flight"),
+        Ok(s) => fly_chunk(&[s], Lanes::Fixed(1), &netcast_core::stop::Token::default()).pop().expect("one flight"),
     };
     record_of(spec, fingerprint, outcome, start.elapsed().as_secs_f64())
 }
 
 /// Flies valid scenarios through the batch engine; a panic fails the whole chunk
 /// with its message instead of ending the study.
-fn fly_chunk(scenarios: &[Scenario], lanes: Lanes) -> Vec<Outcome> {
-    let run = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| batch::fly(scenarios, lanes, &|| ())));
+fn fly_chunk(scenarios: &[Scenario], lanes: Lanes, stop: &netcast_core::stop::Token) -> Vec<Outcome> {
+    let run =
+        std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| batch::fly_with(scenarios, lanes, &|| (), stop)));
     match run {
         Ok(results) => results
             .into_iter()
@@ -253,7 +268,7 @@ pub(crate) fn execute(
     let ran = pending.len();
     // A stop (SIGINT, SIGTERM) ends the loop before or after a chunk: the runs of a
     // chunk cut short are not stored (they would read as failed), those stored stay.
-    let interrupted = |done: usize| match netcast_core::stop::requested() {
+    let interrupted = |done: usize| match opts.stop.requested() {
         Some(signal) => Err(Error::Interrupted {
             signal,
             message: format!(
@@ -269,7 +284,7 @@ pub(crate) fn execute(
         let prepared: Vec<std::result::Result<Scenario, String>> =
             ks.iter().map(|&k| scenario_of(base, &specs[k])).collect();
         let valid: Vec<Scenario> = prepared.iter().filter_map(|p| p.as_ref().ok().cloned()).collect();
-        let mut flown = pool.install(|| fly_chunk(&valid, opts.lanes)).into_iter();
+        let mut flown = pool.install(|| fly_chunk(&valid, opts.lanes, &opts.stop)).into_iter();
         interrupted(done)?;
         let wall = start.elapsed().as_secs_f64() / ks.len() as f64;
         for (&k, p) in ks.iter().zip(prepared) {
@@ -368,7 +383,7 @@ pub fn run_sweep(plan: &LoadedPlan, out: &Path, opts: &Options) -> Result<SweepO
     }
     let (records, reused, ran) = execute(&plan.base, &specs, &sel_fps, &out.join("runs"), opts, (0, specs.len()))?;
     let complete = records.iter().all(|r| r.is_some());
-    let done = assemble(out, &info, opts)?;
+    let (done, results) = assemble(out, &info, opts)?;
     let count = |s: Status| done.iter().filter(|r| r.status == s).count();
     Ok(SweepOutcome {
         out: out.to_path_buf(),
@@ -380,18 +395,19 @@ pub fn run_sweep(plan: &LoadedPlan, out: &Path, opts: &Options) -> Result<SweepO
         invalid: count(Status::Invalid),
         failed: count(Status::Failed),
         complete,
+        results,
     })
 }
 
 /// Reads the stored runs of a folder (of its slice) from disk, in run order, and
 /// writes results.csv; and, for a whole study, the statistics and the figures.
-fn assemble(out: &Path, info: &StudyInfo, opts: &Options) -> Result<Vec<RunRecord>> {
+fn assemble(out: &Path, info: &StudyInfo, opts: &Options) -> Result<(Vec<RunRecord>, ResultsTable)> {
     let all = RunRecord::load_all(&out.join("runs"))?;
     let done: Vec<RunRecord> = all
         .into_values()
         .filter(|r| r.index < info.total_runs && info.shard.is_none_or(|s| s.holds(r.index)))
         .collect();
-    write_results(&out.join("results.csv"), info, &done)?;
+    let results = write_results(&out.join("results.csv"), info, &done)?;
     let whole = info.shard.is_none() && done.len() == info.total_runs;
     if whole {
         if info.samples > 1 {
@@ -401,7 +417,7 @@ fn assemble(out: &Path, info: &StudyInfo, opts: &Options) -> Result<Vec<RunRecor
             sweep_figures(&out.join("figures"), info, &done)?;
         }
     }
-    Ok(done)
+    Ok((done, results))
 }
 
 /// The CSV cell of a stored TOML text (strings unquoted).
@@ -417,30 +433,43 @@ pub fn number(v: Option<f64>) -> String {
     v.map_or(String::new(), |x| format!("{x:?}"))
 }
 
-/// Writes results.csv: run, inputs, status, metrics, error; in run order.
-pub fn write_results(path: &Path, info: &StudyInfo, records: &[RunRecord]) -> Result<()> {
+/// The table of results.csv: run, inputs, status, metrics, error; in run order.
+pub fn results_table(info: &StudyInfo, records: &[RunRecord]) -> ResultsTable {
+    let mut columns = vec!["run".to_string()];
+    columns.extend(info.columns.iter().cloned());
+    columns.push("status".into());
+    columns.extend(info.metrics.iter().cloned());
+    columns.push("error".into());
+    let rows = records
+        .iter()
+        .map(|r| {
+            let mut row = vec![r.index.to_string()];
+            let by_key: BTreeMap<&str, &str> = r.inputs.iter().map(|(k, v)| (k.as_str(), v.as_str())).collect();
+            for c in &info.columns {
+                row.push(by_key.get(c.as_str()).map_or(String::new(), |v| cell(v)));
+            }
+            row.push(r.status.word().into());
+            for m in &info.metrics {
+                row.push(number(r.metric(m)));
+            }
+            row.push(r.error.as_deref().unwrap_or("").replace(['\n', '\r'], " "));
+            row
+        })
+        .collect();
+    ResultsTable { columns, rows }
+}
+
+/// Writes results.csv ([`results_table`]) and returns its table.
+pub fn write_results(path: &Path, info: &StudyInfo, records: &[RunRecord]) -> Result<ResultsTable> {
+    let table = results_table(info, records);
     let mut w = csv::Writer::from_writer(Vec::new());
-    let mut head = vec!["run".to_string()];
-    head.extend(info.columns.iter().cloned());
-    head.push("status".into());
-    head.extend(info.metrics.iter().cloned());
-    head.push("error".into());
-    w.write_record(&head).map_err(|e| Error::write(path, e))?;
-    for r in records {
-        let mut row = vec![r.index.to_string()];
-        let by_key: BTreeMap<&str, &str> = r.inputs.iter().map(|(k, v)| (k.as_str(), v.as_str())).collect();
-        for c in &info.columns {
-            row.push(by_key.get(c.as_str()).map_or(String::new(), |v| cell(v)));
-        }
-        row.push(r.status.word().into());
-        for m in &info.metrics {
-            row.push(number(r.metric(m)));
-        }
-        row.push(r.error.as_deref().unwrap_or("").replace(['\n', '\r'], " "));
-        w.write_record(&row).map_err(|e| Error::write(path, e))?;
+    w.write_record(&table.columns).map_err(|e| Error::write(path, e))?;
+    for row in &table.rows {
+        w.write_record(row).map_err(|e| Error::write(path, e))?;
     }
     let bytes = w.into_inner().map_err(|e| Error::write(path, e))?;
-    write_atomic(path, &bytes)
+    write_atomic(path, &bytes)?;
+    Ok(table)
 }
 
 /// Quantile `q` of sorted values, linear between order statistics: the one
@@ -645,7 +674,7 @@ pub fn merge(dirs: &[PathBuf], out: &Path, opts: &Options) -> Result<SweepOutcom
             r.store(&runs)?;
         }
     }
-    let done = assemble(out, &info, opts)?;
+    let (done, results) = assemble(out, &info, opts)?;
     let count = |s: Status| done.iter().filter(|r| r.status == s).count();
     Ok(SweepOutcome {
         out: out.to_path_buf(),
@@ -657,5 +686,6 @@ pub fn merge(dirs: &[PathBuf], out: &Path, opts: &Options) -> Result<SweepOutcom
         invalid: count(Status::Invalid),
         failed: count(Status::Failed),
         complete: true,
+        results,
     })
 }
