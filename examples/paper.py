@@ -38,7 +38,7 @@ def main() -> None:
 
     design = runs["both"].topology["design_area_m2"]
     fraction = s["metrics.effective_fraction"]
-    fig, ax = plt.subplots(figsize=(8, 4.5), dpi=120)
+    fig, ax = plt.subplots(figsize=(9.5, 4.5), dpi=120)
     for name, r in runs.items():
         ax.plot(r.timeseries["t_s"], r.timeseries["spread_area_m2"], label=name, linewidth=1.6)
     ax.axhline(fraction * design, color="grey", linestyle="--", linewidth=1, label=f"{fraction:.0%} of the design area")
@@ -46,7 +46,7 @@ def main() -> None:
     ax.set_ylabel("spread area, m$^2$")
     ax.set_title("Spread area of the reference net against time")
     ax.grid(alpha=0.3)
-    ax.legend()
+    ax.legend(loc="upper left", bbox_to_anchor=(1.01, 1.0))
     fig.tight_layout()
     args.out.parent.mkdir(parents=True, exist_ok=True)
     fig.savefig(args.out)
