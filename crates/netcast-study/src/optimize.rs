@@ -32,7 +32,7 @@ use crate::figures;
 use crate::nsga2::{self, Evaluation};
 use crate::plan::{apply, Assignment, LoadedPlan, RunSpec, Sense, Statistic};
 use crate::record::{fingerprint, fnv1a, write_atomic, RunRecord, Status};
-use crate::runner::{cell, execute, number, prepare, write_results, Options, StudyInfo};
+use crate::runner::{cell, execute, number, prepare, write_results, write_table, Options, ResultsTable, StudyInfo};
 use std::path::{Path, PathBuf};
 
 /// What an optimisation did.
@@ -52,6 +52,8 @@ pub struct OptimizeOutcome {
     pub pareto: Vec<usize>,
     /// For each objective: its metric, the best run, its value and its scenario file.
     pub best: Vec<(String, usize, f64, PathBuf)>,
+    /// The table of `results.csv` (every evaluation so far), as written.
+    pub results: ResultsTable,
 }
 
 enum Stop {
@@ -293,8 +295,9 @@ pub fn run_optimize(plan: &LoadedPlan, out: &Path, opts: &Options) -> Result<Opt
         Err(Stop::Error(e)) => return Err(e),
         Err(Stop::Limit) => {
             let done: Vec<RunRecord> = RunRecord::load_all(&runs_dir)?.into_values().collect();
+            // The flights so far (a candidate's statistics need all its draws).
             let file = if mc { "flights.csv" } else { "results.csv" };
-            write_results(&out.join(file), &info, &done)?;
+            let results = write_results(&out.join(file), &info, &done)?;
             return Ok(OptimizeOutcome {
                 out: out.to_path_buf(),
                 evaluations: candidates,
@@ -303,6 +306,7 @@ pub fn run_optimize(plan: &LoadedPlan, out: &Path, opts: &Options) -> Result<Opt
                 complete: false,
                 pareto: Vec::new(),
                 best: Vec::new(),
+                results,
             });
         }
     };
@@ -322,12 +326,14 @@ pub fn run_optimize(plan: &LoadedPlan, out: &Path, opts: &Options) -> Result<Opt
             Candidate::of(plan, c, inputs_of(&specs[0]), &records[c * samples..(c + 1) * samples])
         })
         .collect();
-    if mc {
+    let results = if mc {
         write_results(&out.join("flights.csv"), &info, &records)?;
-        write_candidates(&out.join("results.csv"), plan, &candidate_inputs, &all)?;
+        let table = candidates_table(plan, &candidate_inputs, &all);
+        write_table(&out.join("results.csv"), &table)?;
+        table
     } else {
-        write_results(&out.join("results.csv"), &info, &records)?;
-    }
+        write_results(&out.join("results.csv"), &info, &records)?
+    };
     let evals: Vec<Evaluation> = outcome.evaluated.iter().map(|i| i.eval.clone()).collect();
     let refs: Vec<&Evaluation> = evals.iter().collect();
     let mut pareto = nsga2::pareto_set(&refs);
@@ -383,30 +389,33 @@ pub fn run_optimize(plan: &LoadedPlan, out: &Path, opts: &Options) -> Result<Opt
         complete: true,
         pareto: pareto_runs,
         best,
+        results,
     })
 }
 
 /// results.csv of a Monte Carlo optimisation: one row per candidate, its inputs,
 /// its flights, and every column of [`candidate_columns`].
-fn write_candidates(path: &Path, plan: &LoadedPlan, inputs: &[String], all: &[Candidate]) -> Result<()> {
-    let columns = candidate_columns(plan);
-    let mut w = csv::Writer::from_writer(Vec::new());
-    let mut head = vec!["candidate".to_string()];
-    head.extend(inputs.iter().cloned());
-    head.extend(["flights".to_string(), "flights_ok".to_string()]);
-    head.extend(columns.iter().map(|c| c.0.clone()));
-    w.write_record(&head).map_err(|e| Error::write(path, e))?;
-    for c in all {
-        let mut row = vec![c.index.to_string()];
-        row.extend(
-            inputs.iter().map(|k| c.inputs.iter().find(|(key, _)| key == k).map_or(String::new(), |(_, v)| cell(v))),
-        );
-        row.extend([c.flights.to_string(), c.flights_ok.to_string()]);
-        row.extend(columns.iter().map(|col| number(c.values.get(&col.0).copied())));
-        w.write_record(&row).map_err(|e| Error::write(path, e))?;
-    }
-    let bytes = w.into_inner().map_err(|e| Error::write(path, e))?;
-    write_atomic(path, &bytes)
+fn candidates_table(plan: &LoadedPlan, inputs: &[String], all: &[Candidate]) -> ResultsTable {
+    let stats = candidate_columns(plan);
+    let mut columns = vec!["candidate".to_string()];
+    columns.extend(inputs.iter().cloned());
+    columns.extend(["flights".to_string(), "flights_ok".to_string()]);
+    columns.extend(stats.iter().map(|c| c.0.clone()));
+    let rows = all
+        .iter()
+        .map(|c| {
+            let mut row = vec![c.index.to_string()];
+            row.extend(
+                inputs
+                    .iter()
+                    .map(|k| c.inputs.iter().find(|(key, _)| key == k).map_or(String::new(), |(_, v)| cell(v))),
+            );
+            row.extend([c.flights.to_string(), c.flights_ok.to_string()]);
+            row.extend(stats.iter().map(|col| number(c.values.get(&col.0).copied())));
+            row
+        })
+        .collect();
+    ResultsTable { columns, rows }
 }
 
 fn write_pareto(path: &Path, plan: &LoadedPlan, inputs: &[String], all: &[Candidate], set: &[usize]) -> Result<()> {
