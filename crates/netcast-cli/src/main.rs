@@ -10,7 +10,7 @@ use netcast_core::batch::Lanes;
 use netcast_core::estimate::Estimate;
 use netcast_core::Scenario;
 use netcast_io::ensemble::{self, Ensemble};
-use netcast_io::{case, figures, keys, report, scenario_file, CaseResult, Error, Staging};
+use netcast_io::{case, figures, keys, replay, report, scenario_file, CaseResult, Error, Staging};
 use rayon::prelude::*;
 use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
@@ -172,6 +172,9 @@ struct PaperArgs {
     /// Flights per SIMD vector: auto, 1, 2, 4 or 8 (results do not depend on it).
     #[arg(long, value_name = "L", default_value = "auto", value_parser = Lanes::parse)]
     lanes: Lanes,
+    /// Write no replay.html (the 3D replay page of the four cases).
+    #[arg(long)]
+    no_replay: bool,
     #[command(flatten)]
     overrides: Overrides,
 }
@@ -193,6 +196,9 @@ struct RunArgs {
     /// Flights per SIMD vector: auto, 1, 2, 4 or 8 (results do not depend on it) [default: auto].
     #[arg(long, value_name = "L", requires = "ensemble", value_parser = Lanes::parse)]
     lanes: Option<Lanes>,
+    /// Write no replay.html (the 3D replay page of the flight; an ensemble writes none).
+    #[arg(long)]
+    no_replay: bool,
     #[command(flatten)]
     overrides: Overrides,
 }
@@ -221,6 +227,9 @@ struct CompareArgs {
     /// Output folder.
     #[arg(long, value_name = "DIR", default_value = "out/compare")]
     out: PathBuf,
+    /// Write no replay.html (the 3D replay page of the cases).
+    #[arg(long)]
+    no_replay: bool,
     /// Overrides applied to every scenario.
     #[command(flatten)]
     overrides: Overrides,
@@ -362,7 +371,7 @@ fn run_command(cli: Cli) -> Result<(), Error> {
                 base.paper_cases().into_iter().map(|(name, s)| (name.to_string(), s)).collect();
             let title = "netcast paper: the reference net without and with control";
             warn_if_huge(&cases.iter().map(|(_, s)| s.clone()).collect::<Vec<_>>());
-            let (staging, results) = run_cases(&a.out, cases.clone(), quiet)?;
+            let (staging, results) = run_cases(&a.out, cases.clone(), !a.no_replay, quiet)?;
             let ensembles = if a.ensemble > 0 {
                 let ensembles = fly_ensembles(&cases, a.ensemble, a.seed, a.lanes, quiet);
                 netcast_io::interrupt::check()?;
@@ -380,6 +389,9 @@ fn run_command(cli: Cli) -> Result<(), Error> {
             };
             figures::all(staging.path(), &results)?;
             report::write(staging.path(), title, &results, true, &ensembles)?;
+            if !a.no_replay {
+                replay::write_cases(staging.path(), title, &results)?;
+            }
             let dir = staging.commit()?;
             if !quiet {
                 print!("{}", report::table(&results));
@@ -394,6 +406,9 @@ fn run_command(cli: Cli) -> Result<(), Error> {
                     println!("\nnominal flights only (--ensemble 0): no launch scatter");
                 }
                 println!("wrote {} (see report.md)", dir.display());
+                if !a.no_replay {
+                    print_replay(&dir);
+                }
             }
             Ok(())
         }
@@ -406,6 +421,15 @@ fn run_command(cli: Cli) -> Result<(), Error> {
             }
             let staging = Staging::new(&out)?;
             if let Some(k) = a.ensemble.filter(|&k| k > 0) {
+                if a.no_replay {
+                    return Err(Error::Invalid {
+                        origin: "--no-replay".into(),
+                        key: "no-replay".into(),
+                        message: format!(
+                            "--no-replay with --ensemble {k}: an ensemble writes no replay.html (it is the page of one flight); leave --no-replay out"
+                        ),
+                    });
+                }
                 let seed = a.seed.unwrap_or(0);
                 let cases = [(name.clone(), scenario)];
                 let e = fly_ensembles(&cases, k, seed, a.lanes.unwrap_or_default(), quiet).remove(0);
@@ -428,11 +452,15 @@ fn run_command(cli: Cli) -> Result<(), Error> {
             }
             let progress = Progress::new(quiet);
             let (bar, tick) = progress.bar(&name);
-            let result = case::run_case(&name, &scenario, staging.path(), &tick)?;
+            let result = case::run_case(&name, &scenario, staging.path(), !a.no_replay, &tick)?;
             bar.finish_and_clear();
             let cases = [result];
-            report::write(staging.path(), &format!("netcast run: {name}"), &cases, false, &[])?;
-            finish(staging, &cases, quiet)
+            let title = format!("netcast run: {name}");
+            report::write(staging.path(), &title, &cases, false, &[])?;
+            if !a.no_replay {
+                replay::write_cases(staging.path(), &title, &cases)?;
+            }
+            finish(staging, &cases, !a.no_replay, quiet)
         }
         Command::Compare(a) => {
             let mut cases: Vec<(String, Scenario)> = Vec::new();
@@ -449,10 +477,13 @@ fn run_command(cli: Cli) -> Result<(), Error> {
             }
             let names: Vec<&str> = cases.iter().map(|(n, _)| n.as_str()).collect();
             let title = format!("netcast compare: {}", names.join(", "));
-            let (staging, results) = run_cases(&a.out, cases, quiet)?;
+            let (staging, results) = run_cases(&a.out, cases, !a.no_replay, quiet)?;
             figures::all(staging.path(), &results)?;
             report::write(staging.path(), &title, &results, true, &[])?;
-            finish(staging, &results, quiet)
+            if !a.no_replay {
+                replay::write_cases(staging.path(), &title, &results)?;
+            }
+            finish(staging, &results, !a.no_replay, quiet)
         }
         Command::Scenario(a) => {
             let text = keys::commented_toml(&Scenario::default());
@@ -553,8 +584,14 @@ fn fly_ensembles(cases: &[(String, Scenario)], k: usize, seed: u64, lanes: Lanes
 }
 
 /// Runs several cases in parallel, each into its own sub-folder of a new staging
-/// folder for `out`; the caller writes the figures and the report at the top.
-fn run_cases(out: &Path, cases: Vec<(String, Scenario)>, quiet: bool) -> Result<(Staging, Vec<CaseResult>), Error> {
+/// folder for `out` (keeping their replay frames with `replay`); the caller writes
+/// the figures, the report and the replay page at the top.
+fn run_cases(
+    out: &Path,
+    cases: Vec<(String, Scenario)>,
+    replay: bool,
+    quiet: bool,
+) -> Result<(Staging, Vec<CaseResult>), Error> {
     let staging = Staging::new(out)?;
     let progress = Progress::new(quiet);
     let bars: Vec<_> = cases.iter().map(|(name, _)| progress.bar(name)).collect();
@@ -562,7 +599,7 @@ fn run_cases(out: &Path, cases: Vec<(String, Scenario)>, quiet: bool) -> Result<
         .par_iter()
         .zip(bars.par_iter())
         .map(|((name, scenario), (bar, tick))| {
-            let r = case::run_case(name, scenario, &staging.path().join(name), tick);
+            let r = case::run_case(name, scenario, &staging.path().join(name), replay, tick);
             bar.finish_and_clear();
             r
         })
@@ -570,13 +607,37 @@ fn run_cases(out: &Path, cases: Vec<(String, Scenario)>, quiet: bool) -> Result<
     Ok((staging, results))
 }
 
-fn finish(staging: Staging, cases: &[CaseResult], quiet: bool) -> Result<(), Error> {
+fn finish(staging: Staging, cases: &[CaseResult], replay: bool, quiet: bool) -> Result<(), Error> {
     let dir = staging.commit()?;
     if !quiet {
         print!("{}", report::table(cases));
         println!("wrote {} (see report.md)", dir.display());
+        if replay {
+            print_replay(&dir);
+        }
     }
     Ok(())
+}
+
+/// Prints where the replay page of `dir` is, as a `file://` address a browser opens.
+fn print_replay(dir: &Path) {
+    let page = dir.join(replay::FILE);
+    let absolute = std::fs::canonicalize(&page).unwrap_or(page);
+    println!("3D replay: {}", file_url(&absolute));
+}
+
+/// The `file://` address of an absolute path: bytes other than letters, digits,
+/// `/` and `-._~` percent-encoded (RFC 3986).
+fn file_url(path: &Path) -> String {
+    let mut url = String::from("file://");
+    for &b in path.to_string_lossy().as_bytes() {
+        if b.is_ascii_alphanumeric() || b"/-._~".contains(&b) {
+            url.push(b as char);
+        } else {
+            url.push_str(&format!("%{b:02X}"));
+        }
+    }
+    url
 }
 
 /// Runs a design-study command (netcast-study); its errors end the program here.

@@ -5,6 +5,7 @@ use crate::error::{Error, Result};
 use crate::figures;
 use crate::keys::commented_toml;
 use crate::record::{Recorder, Snapshot, Topology};
+use crate::replay::ReplayFrames;
 use crate::writers::{write_pvd, write_snapshots, write_summary, write_timeseries, SummaryFile};
 use netcast_core::{Scenario, Simulation, Summary, TimeSeries};
 use std::path::Path;
@@ -29,16 +30,29 @@ pub struct CaseResult {
     pub animation: Vec<Snapshot>,
     /// Wall time of the simulation, s.
     pub wall_s: f64,
+    /// The frames of `replay.html` (`None` when the run was told not to record them).
+    pub replay: Option<ReplayFrames>,
 }
 
 /// Runs one case and writes its data files and figures into `dir` (created).
-/// `progress` is told the fraction done, 0..=1, as the run goes.
-pub fn run_case(name: &str, scenario: &Scenario, dir: &Path, progress: &(dyn Fn(f64) + Sync)) -> Result<CaseResult> {
+/// With `replay`, it also keeps the frames of `replay.html` (the caller writes the
+/// page: one case alone, or several on one page). `progress` is told the fraction
+/// done, 0..=1, as the run goes.
+pub fn run_case(
+    name: &str,
+    scenario: &Scenario,
+    dir: &Path,
+    replay: bool,
+    progress: &(dyn Fn(f64) + Sync),
+) -> Result<CaseResult> {
     std::fs::create_dir_all(dir).map_err(|e| Error::write(dir, e))?;
     let sim_err = |source| Error::Simulation { case: name.to_string(), source };
     let sim = Simulation::new(scenario).map_err(sim_err)?;
     let rows = (scenario.duration / scenario.output.interval).ceil() as usize + 1;
     let mut recorder = Recorder::new(dir, rows, progress)?;
+    if replay {
+        recorder = recorder.with_replay();
+    }
     let start = Instant::now();
     let out = sim.run_with(&mut recorder).map_err(sim_err)?;
     let wall_s = start.elapsed().as_secs_f64();
@@ -53,6 +67,7 @@ pub fn run_case(name: &str, scenario: &Scenario, dir: &Path, progress: &(dyn Fn(
         snapshots: recorder.snapshots,
         animation: recorder.animation,
         wall_s,
+        replay: recorder.replay,
     };
     write_timeseries(&dir.join("timeseries.csv"), &case.series)?;
     let file = SummaryFile {

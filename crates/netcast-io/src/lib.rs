@@ -12,6 +12,7 @@
 //! - [`writers`]: `timeseries.csv`, `summary.json`, `snapshots.csv`, `.vtp`/`.pvd`.
 //! - [`figures`]: PNG and SVG figures and the animated GIF (plotters).
 //! - [`report`]: the comparison table and `report.md`.
+//! - [`replay`]: `replay.html`, the 3D replay page (three.js, embedded).
 //! - [`interrupt`]: SIGINT and SIGTERM ask the runs to stop.
 //! - [`outdir`]: the temporary folder renamed into place at the end.
 
@@ -23,6 +24,7 @@ pub mod interrupt;
 pub mod keys;
 pub mod outdir;
 pub mod record;
+pub mod replay;
 pub mod report;
 pub mod scenario_file;
 pub mod writers;

@@ -1,8 +1,9 @@
 //! The observer of a run: it writes one ParaView frame per output row as the run
-//! goes, keeps the net snapshots and the animation frames in memory, and reports
-//! progress.
+//! goes, keeps the net snapshots, the animation frames and (when asked) the replay
+//! frames in memory, and reports progress.
 
 use crate::error::{Error, Result};
+use crate::replay::{stride_for, ReplayFrames};
 use crate::writers::{write_vtp, PvdEntry};
 use glam::DVec3;
 use netcast_core::model::NodeKind;
@@ -74,6 +75,7 @@ pub struct Snapshot {
 pub struct Recorder<'a> {
     dir: PathBuf,
     every: usize,
+    rows: usize,
     row: usize,
     progress: &'a (dyn Fn(f64) + Sync),
     /// The model's topology (set at the first frame).
@@ -84,6 +86,8 @@ pub struct Recorder<'a> {
     pub animation: Vec<Snapshot>,
     /// Collection entries of the ParaView frames written.
     pub pvd: Vec<PvdEntry>,
+    /// The frames of `replay.html`, when recorded ([`Recorder::with_replay`]).
+    pub replay: Option<ReplayFrames>,
     error: Option<Error>,
 }
 
@@ -95,18 +99,31 @@ impl<'a> Recorder<'a> {
         Ok(Recorder {
             dir: dir.to_path_buf(),
             every: rows.div_ceil(MAX_ANIMATION_FRAMES).max(1),
+            rows,
             row: 0,
             progress,
             topology: Topology::default(),
             snapshots: Vec::new(),
             animation: Vec::new(),
             pvd: Vec::new(),
+            replay: None,
             error: None,
         })
     }
 
+    /// Also records the frames of `replay.html`: every output row, or every k-th
+    /// and the last where all of them would pass
+    /// [`FRAME_BYTES_PER_CASE`](crate::replay::FRAME_BYTES_PER_CASE).
+    pub fn with_replay(mut self) -> Recorder<'a> {
+        self.replay = Some(ReplayFrames::new(0));
+        self
+    }
+
     /// The first write error met during the run, if any.
-    pub fn finish(self) -> Result<Recorder<'a>> {
+    pub fn finish(mut self) -> Result<Recorder<'a>> {
+        if let Some(r) = &mut self.replay {
+            r.finish();
+        }
         match self.error {
             Some(e) => Err(e),
             None => Ok(self),
@@ -118,6 +135,9 @@ impl Observer for Recorder<'_> {
     fn frame(&mut self, f: &Frame<'_>) {
         if self.topology.kinds.is_empty() {
             self.topology = Topology::of(f.model);
+            if let Some(r) = &mut self.replay {
+                *r = ReplayFrames::new(stride_for(self.rows, self.topology.kinds.len(), self.topology.links.len()));
+            }
         }
         let snap = |index| Snapshot {
             t_s: f.state.time,
@@ -146,6 +166,10 @@ impl Observer for Recorder<'_> {
                 ) {
                     self.error = Some(e);
                 }
+            }
+            if let Some(r) = &mut self.replay {
+                let released = f.state.payout[0].released;
+                r.offer(self.row, f.state.time, released, &f.state.position, &f.evaluation.tension);
             }
             self.pvd.push(PvdEntry { t_s: f.state.time, file });
             self.row += 1;
