@@ -144,6 +144,8 @@ fn run_and_compare() {
         .success();
     figures(&cmp);
     assert!(cmp.join("paper/summary.json").exists() && cmp.join("strong-brake/summary.json").exists());
+    let data = replay_data(&cmp.join("replay.html"));
+    assert_eq!(data["cases"].as_array().unwrap().len(), 2, "compare: one page of its cases");
 }
 
 fn timeseries(args: &[&str]) -> Vec<u8> {
@@ -181,4 +183,93 @@ fn help_on_every_command() {
         let text = String::from_utf8(out).unwrap();
         assert!(text.contains("--quiet") && text.contains("--threads"), "{cmd:?}: {text}");
     }
+}
+
+/// The embedded data of a replay page, parsed.
+fn replay_data(page: &Path) -> serde_json::Value {
+    let html = std::fs::read_to_string(page).unwrap();
+    let start = html.find("<script type=\"application/json\" id=\"netcast-data\">").unwrap();
+    let body = &html[start..];
+    let json = &body[body.find('>').unwrap() + 1..body.find("</script>").unwrap()];
+    serde_json::from_str(json).unwrap()
+}
+
+#[test]
+fn run_writes_the_replay_page_and_prints_its_address() {
+    let tmp = tempfile::tempdir().unwrap();
+    let out = tmp.path().join("run");
+    let assert = netcast().args(["run", "--out", out.to_str().unwrap(), "--set", "duration=0.2"]).assert().success();
+    let stdout = String::from_utf8_lossy(&assert.get_output().stdout).into_owned();
+    let page = std::fs::canonicalize(out.join("replay.html")).unwrap();
+    let last = stdout.lines().last().unwrap();
+    assert_eq!(last, format!("3D replay: file://{}", page.display()), "{stdout}");
+    let data = replay_data(&page);
+    let case = &data["cases"][0];
+    assert_eq!(case["name"], "reference");
+    // One frame per output row (0.2 s at 0.01 s: 21 rows), and the rows' own values.
+    let rows = csv::Reader::from_path(out.join("timeseries.csv")).unwrap().records().count();
+    assert_eq!(case["frames"]["row"].as_array().unwrap().len(), rows);
+    assert_eq!(rows, 21);
+    assert!(case["target"].is_null());
+    assert_eq!(data["three"], "0.185.1");
+    // --no-replay: no page, no address.
+    let bare = tmp.path().join("bare");
+    let assert = netcast()
+        .args(["run", "--no-replay", "--out", bare.to_str().unwrap(), "--set", "duration=0.1"])
+        .assert()
+        .success();
+    assert!(!String::from_utf8_lossy(&assert.get_output().stdout).contains("3D replay"));
+    assert!(bare.join("timeseries.csv").exists() && !bare.join("replay.html").exists());
+}
+
+#[test]
+fn paper_writes_one_replay_page_of_its_four_cases() {
+    let tmp = tempfile::tempdir().unwrap();
+    let out = tmp.path().join("paper");
+    netcast()
+        .args(["paper", "--quiet", "--ensemble", "0", "--out", out.to_str().unwrap(), "--set", "duration=0.1"])
+        .assert()
+        .success();
+    let data = replay_data(&out.join("replay.html"));
+    let names: Vec<&str> = data["cases"].as_array().unwrap().iter().map(|c| c["name"].as_str().unwrap()).collect();
+    assert_eq!(names, ["no-control", "belts", "brake", "both"]);
+    for case in names {
+        assert!(!out.join(case).join("replay.html").exists(), "one page for the paper, not one per case");
+    }
+    let none = tmp.path().join("none");
+    netcast()
+        .args(["paper", "--quiet", "--ensemble", "0", "--no-replay", "--out", none.to_str().unwrap()])
+        .args(["--set", "duration=0.05"])
+        .assert()
+        .success();
+    assert!(none.join("report.md").exists() && !none.join("replay.html").exists());
+}
+
+#[test]
+fn no_replay_with_an_ensemble_is_refused() {
+    let tmp = tempfile::tempdir().unwrap();
+    let out = tmp.path().join("e");
+    let assert = netcast()
+        .args(["run", "--ensemble", "2", "--no-replay", "--out", out.to_str().unwrap(), "--set", "duration=0.05"])
+        .assert()
+        .failure()
+        .code(1);
+    let stderr = String::from_utf8_lossy(&assert.get_output().stderr).into_owned();
+    assert!(stderr.contains("--no-replay") && stderr.contains("ensemble"), "{stderr}");
+    assert!(!out.exists());
+}
+
+#[test]
+fn replay_pages_are_byte_identical() {
+    let page = |threads: &str| {
+        let tmp = tempfile::tempdir().unwrap();
+        let out = tmp.path().join("r");
+        netcast()
+            .args(["run", "--quiet", "--threads", threads, "--set", "duration=0.2", "--out", out.to_str().unwrap()])
+            .assert()
+            .success();
+        std::fs::read(out.join("replay.html")).unwrap()
+    };
+    let a = page("1");
+    assert!(a == page("2"), "the same run gives the same page on any thread count");
 }

@@ -205,7 +205,8 @@ impl TensionScale {
     /// The code of tension `t`, N.
     fn code(&self, t: f32) -> u8 {
         let t = t as f64;
-        if !(t > self.lo_n) {
+        // Slack, below the floor, or not a number.
+        if t.is_nan() || t <= self.lo_n {
             return 0;
         }
         let x = (t / self.lo_n).ln() / (self.hi_n / self.lo_n).ln();
@@ -281,7 +282,8 @@ fn bounds(topo: &Topology, frames: &ReplayFrames) -> ([f64; 3], [f64; 3]) {
         }
     }
     for d in 0..3 {
-        if !(lo[d] <= hi[d]) {
+        // No finite position at all: an empty box at the origin.
+        if lo[d] > hi[d] {
             (lo[d], hi[d]) = (0.0, 0.0);
         }
     }
@@ -315,7 +317,13 @@ fn case_data<'a>(c: &ReplayCase<'a>, frames: &'a ReplayFrames, scale: &TensionSc
         links: topo.links.iter().flat_map(|&(a, b, _)| [a, b]).collect(),
         class: topo.links.iter().map(|&(_, _, c)| c as u8).collect(),
         rank: ranks(topo),
-        pilots: topo.kinds.iter().enumerate().filter(|(_, k)| matches!(k, NodeKind::Pilot(_))).map(|(i, _)| i).collect(),
+        pilots: topo
+            .kinds
+            .iter()
+            .enumerate()
+            .filter(|(_, k)| matches!(k, NodeKind::Pilot(_)))
+            .map(|(i, _)| i)
+            .collect(),
         frames: FramesData { row: &frames.rows, released: &frames.released },
         series: SeriesData {
             t_s: rows.iter().map(|r| r.t_s).collect(),
@@ -341,11 +349,7 @@ struct Module {
 
 macro_rules! vendored {
     ($path:literal, $spec:literal) => {
-        Module {
-            path: $path,
-            specifier: $spec,
-            text: include_str!(concat!("../../../assets/vendor/three/", $path)),
-        }
+        Module { path: $path, specifier: $spec, text: include_str!(concat!("../../../assets/vendor/three/", $path)) }
     };
 }
 
@@ -461,7 +465,10 @@ pub fn page(title: &str, cases: &[ReplayCase<'_>]) -> Result<String> {
     let empty = ReplayFrames::default();
     let frames: Vec<&ReplayFrames> = cases.iter().map(|c| c.case.replay.as_ref().unwrap_or(&empty)).collect();
     if let Some((c, _)) = cases.iter().zip(&frames).find(|(_, f)| f.is_empty()) {
-        return Err(Error::write(Path::new(FILE), format!("case {} was run without recording its replay", c.case.name)));
+        return Err(Error::write(
+            Path::new(FILE),
+            format!("case {} was run without recording its replay", c.case.name),
+        ));
     }
     let hi = frames.iter().flat_map(|f| f.tensions.iter()).fold(0f32, |m, &t| if t > m { t } else { m });
     let scale = TensionScale::of(hi as f64);
@@ -509,7 +516,11 @@ mod tests {
     fn relative_imports_of_the_vendored_modules_become_their_specifiers() {
         let all = modules();
         let core = rewrite_imports(all[0].path, all[0].text, &all).unwrap();
-        assert_eq!(all[0].text.matches("from\"./three.core.min.js\"").count(), 2, "three.module imports its core twice");
+        assert_eq!(
+            all[0].text.matches("from\"./three.core.min.js\"").count(),
+            2,
+            "three.module imports its core twice"
+        );
         assert_eq!(core.matches("from\"three/build/three.core.min.js\"").count(), 2);
         let lines = rewrite_imports(all[4].path, all[4].text, &all).unwrap();
         assert!(!lines.contains("from './LineSegmentsGeometry.js'"));
@@ -521,9 +532,17 @@ mod tests {
                 assert!(!text.contains(q), "{}: a relative import is left", m.path);
             }
             // Only the import specifiers change: the rest is the vendored text.
-            let strip = |s: &str| s.replace("three/build/three.core.min.js", "").replace("three/addons/lines/", "");
-            let vendored = m.text.replace("./three.core.min.js", "").replace("./", "");
-            assert_eq!(strip(&text).replace("./", ""), vendored, "{}", m.path);
+            let mut expected = m.text.to_string();
+            for (rel, spec) in [
+                ("./three.core.min.js", "three/build/three.core.min.js"),
+                ("./LineSegmentsGeometry.js", "three/addons/lines/LineSegmentsGeometry.js"),
+                ("./LineMaterial.js", "three/addons/lines/LineMaterial.js"),
+            ] {
+                expected = expected
+                    .replace(&format!("from\"{rel}\""), &format!("from\"{spec}\""))
+                    .replace(&format!("from '{rel}'"), &format!("from '{spec}'"));
+            }
+            assert!(text == expected, "{}: the rewrite changed more than its relative imports", m.path);
         }
         let bad = rewrite_imports("examples/jsm/x/A.js", "import{B}from'./Missing.js';", &all).unwrap_err();
         assert!(bad.contains("examples/jsm/x/Missing.js") && bad.contains("not vendored"), "{bad}");
@@ -531,16 +550,18 @@ mod tests {
 
     #[test]
     fn tension_codes_are_log_spaced_over_three_decades() {
-        let s = TensionScale::of(100.0);
-        assert_eq!(s.lo_n, 0.1);
+        let s = TensionScale::of(1000.0);
+        assert_eq!(s.lo_n, 1.0);
         assert_eq!(s.code(0.0), 0, "slack");
-        assert_eq!(s.code(0.1), 0, "at the floor");
-        assert_eq!(s.code(100.0), 255);
-        assert_eq!(s.code(1000.0), 255, "clamped");
-        // One decade is 254 / 3 codes.
-        assert_eq!(s.code(1.0), 1 + (254.0f64 / 3.0).round() as u8);
-        assert_eq!(s.code(10.0), 1 + (2.0 * 254.0f64 / 3.0).round() as u8);
+        assert_eq!(s.code(0.5), 0, "below the floor");
+        assert_eq!(s.code(1.0), 0, "at the floor");
+        assert_eq!(s.code(1000.0), 255);
+        assert_eq!(s.code(5000.0), 255, "clamped");
+        // One decade is 254 / 3 codes: 10 N is 1 + round(84.67), 100 N is 1 + round(169.33).
+        assert_eq!(s.code(10.0), 86);
+        assert_eq!(s.code(100.0), 170);
         assert_eq!(s.code(f32::NAN), 0);
+        assert_eq!(TensionScale::of(0.0).hi_n, 1.0, "a page with no tension still has a scale");
     }
 
     #[test]
