@@ -236,6 +236,12 @@ test('the paper page shows its four cases on one clock, each with its own time s
   const names = await page.locator('#readouts tbody tr td:first-child').allInnerTexts();
   assert.deepEqual(names.map((s) => s.trim()), ['no-control', 'belts', 'brake', 'both']);
   assert.equal(await page.locator('#view .label').count(), 4);
+  if (SHOTS) {
+    await showFrame(page, 0);
+    await page.screenshot({ path: path.join(SHOTS, 'replay_paper_first.png') });
+    await showFrame(page, (await frameCount(page)) - 1);
+    await page.screenshot({ path: path.join(SHOTS, 'replay_paper_last.png') });
+  }
   const f = 250;
   await showFrame(page, f);
   const cells = page.locator('#readouts tbody tr .area');
