@@ -362,7 +362,8 @@ play.addEventListener('click', () => setPlaying(!playing));
 speed.addEventListener('change', () => { start = null; });
 slider.addEventListener('input', () => { setPlaying(false); setFrame(Number(slider.value)); });
 document.addEventListener('keydown', (e) => {
-  if (e.target instanceof HTMLSelectElement) return;
+  // A focused control handles its own keys (space on the Play button clicks it).
+  if (e.target instanceof HTMLSelectElement || e.target instanceof HTMLButtonElement) return;
   if (e.key === ' ') { e.preventDefault(); setPlaying(!playing); }
   else if (e.key === 'ArrowRight' && e.target !== slider) setFrame(current + 1);
   else if (e.key === 'ArrowLeft' && e.target !== slider) setFrame(current - 1);
@@ -410,14 +411,19 @@ follow.addEventListener('change', () => { focused = focus(current); });
 
 new ResizeObserver(resize).observe(view);
 resize();
-// Where node i of case k is on the canvas now, in CSS pixels from its top left.
-function project(k, i) {
+// Where world point v (a Vector3) of case k's view is on the canvas, in CSS pixels
+// from its top left; project(k, i) for node i at the frame shown.
+function projectPoint(k, v) {
   const { cols, rows } = layout();
   const vw = view.clientWidth / cols, vh = view.clientHeight / rows;
-  const p = cases[k].at(i).project(camera);
+  camera.updateMatrixWorld(); // the camera may have moved since the last render
+  const p = v.clone().project(camera);
   return { x: (k % cols) * vw + ((p.x + 1) / 2) * vw, y: Math.floor(k / cols) * vh + ((1 - p.y) / 2) * vh };
+}
+function project(k, i) {
+  return projectPoint(k, cases[k].at(i));
 }
 
 // For a console (and the tests): the cases, the camera, the clock and projection.
-window.netcastReplay = { cases, camera, controls, clock, setFrame, project, requestRender };
+window.netcastReplay = { cases, camera, controls, clock, setFrame, project, projectPoint, requestRender };
 document.body.dataset.ready = '1';

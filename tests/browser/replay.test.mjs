@@ -3,6 +3,7 @@
 // paper) and runs this file with `node --test`:
 //   REPLAY_RUN    folder of a `netcast run` (replay.html, timeseries.csv)
 //   REPLAY_PAPER  folder of a `netcast paper` (replay.html, CASE/timeseries.csv)
+//   REPLAY_TARGET folder of the page with a target body (netcast-io's example replay_target)
 //   REPLAY_SHOTS  (optional) folder for the screenshots of the first and last frames
 import { test, before, after } from 'node:test';
 import assert from 'node:assert/strict';
@@ -14,9 +15,10 @@ import { chromium } from 'playwright-core';
 
 const RUN = process.env.REPLAY_RUN;
 const PAPER = process.env.REPLAY_PAPER;
+const TARGET = process.env.REPLAY_TARGET;
 const SHOTS = process.env.REPLAY_SHOTS;
 const CHROMIUM = process.env.CHROMIUM || '/usr/bin/chromium';
-assert.ok(RUN && PAPER, 'REPLAY_RUN and REPLAY_PAPER name the output folders (scripts/test-browser sets them)');
+assert.ok(RUN && PAPER && TARGET, 'REPLAY_RUN, REPLAY_PAPER and REPLAY_TARGET name the output folders (scripts/test-browser sets them)');
 
 // The closed network here refuses Chromium's background connections: switch them
 // off. WebGL runs on SwiftShader (software), as there is no GPU.
@@ -251,5 +253,40 @@ test('the paper page shows its four cases on one clock, each with its own time s
   }
   const s = await measure(await shot(page));
   assert.ok(s.colours >= 200 && s.saturated >= 1000, `paper canvas: ${JSON.stringify(s)}`);
+  await page.close();
+});
+
+test('a case with a target body draws it where its pose puts it, frame by frame', async () => {
+  const { page, problems } = await open(TARGET);
+  assert.deepEqual(problems, []);
+  const last = (await frameCount(page)) - 1;
+  for (const f of [0, last]) {
+    await showFrame(page, f);
+    const t = await page.evaluate((k) => {
+      const r = window.netcastReplay;
+      const c = r.cases[0];
+      const mesh = c.scene.getObjectByName('target');
+      const pose = c.data.target.poses[k];
+      // Look at the target from the side, 12 m away, so it fills the middle of the view.
+      document.getElementById('follow').checked = false;
+      r.controls.target.copy(mesh.position);
+      r.camera.position.set(mesh.position.x + 12, mesh.position.y, mesh.position.z);
+      r.controls.update();
+      r.requestRender();
+      return {
+        shape: c.data.target.shape,
+        at: mesh.position.toArray(),
+        quaternion: mesh.quaternion.toArray(),
+        pose,
+        screen: r.projectPoint(0, mesh.position),
+      };
+    }, f);
+    assert.equal(t.shape, 'sphere');
+    assert.deepEqual(t.at, t.pose.slice(0, 3), `frame ${f}: the target's position is its pose's`);
+    assert.deepEqual(t.quaternion, t.pose.slice(3, 7), `frame ${f}: and its orientation`);
+    await page.waitForTimeout(200);
+    const { near } = await measure(await shot(page), null, t.screen);
+    assert.equal(near, 49, `frame ${f}: the target fills the 7 x 7 px around its centre on the canvas`);
+  }
   await page.close();
 });
