@@ -13,6 +13,9 @@
 //! the `f64` operation of the flight alone (see [`crate::lane`]), so a flight gives
 //! the same bits alone and in a batch.
 //!
+//! A flight with a target or a closing mechanism (`target.shape`,
+//! `closing.mechanism`) flies alone.
+//!
 //! # What may differ within a batch
 //! The lanes carry their own pilot masses, launch speeds, angles, azimuths and
 //! firing delays, belt force and belt lengths, brake force and window, metric
@@ -112,6 +115,9 @@ pub fn fly(scenarios: &[Scenario], lanes: Lanes, on_done: &(dyn Fn() + Sync)) ->
     let mut jobs: Vec<Vec<usize>> = Vec::new();
     for (i, key) in keys.into_iter().enumerate() {
         match key {
+            // A flight with a target or a closing mechanism flies alone: its contact
+            // and its closing act lane by lane and change its model as it flies.
+            Some(_) if scenarios[i].has_capture() => jobs.push(vec![i]),
             Some(key) if width > 1 => match groups.iter_mut().find(|(k, _)| *k == key) {
                 Some((_, g)) => g.push(i),
                 None => groups.push((key, vec![i])),

@@ -33,6 +33,7 @@ pub mod lane;
 pub mod metrics;
 pub mod model;
 pub mod parallel;
+pub mod rigid;
 pub mod rng;
 pub mod scenario;
 pub mod sim;

@@ -20,10 +20,12 @@
 //! One tear belt in parallel with every diagonal segment (C included), massless.
 
 use crate::forces::brake::BrakeLaw;
+use crate::forces::contact::{ContactLaw, Shape};
+use crate::rigid::{MassProperties, RigidBody};
 use crate::forces::tear_belt::BeltLengths;
 use crate::lane::{v3_from_lanes, Real};
-use crate::scenario::{BeltLaw, Material, Scenario, PILOT_COUNT};
-use glam::DVec3;
+use crate::scenario::{BeltLaw, ClosingMechanism, ClosingTrigger, Material, Scenario, TargetShape, PILOT_COUNT};
+use glam::{DQuat, DVec3};
 
 /// Class of a thread, for materials and per-class reports.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
@@ -231,6 +233,125 @@ pub struct Model {
     pub design_area: f64,
     /// The order in which the force pass visits the links.
     pub schedule: LinkSchedule,
+    /// The rigid target and its contact law (None: no target).
+    pub target: Option<TargetModel>,
+    /// The closing mechanism (None: none).
+    pub closing: Option<ClosingModel>,
+}
+
+/// The rigid target of a model: shape, mass, initial state and contact law.
+#[derive(Clone, Debug, PartialEq)]
+pub struct TargetModel {
+    /// Shape, in body axes.
+    pub shape: Shape,
+    /// Mass and principal moments of inertia.
+    pub mass: MassProperties,
+    /// Whether the body is immovable.
+    pub fixed: bool,
+    /// The initial state.
+    pub initial: RigidBody,
+    /// The contact law.
+    pub law: ContactLaw,
+    /// The nodes with no segment: they touch the target with their own depth.
+    pub lone: Vec<u32>,
+    /// The environment's force on the target: its weight `M g` on the ground, N.
+    pub weight: DVec3,
+}
+
+impl TargetModel {
+    /// A target of `shape` and `mass` (kg) with the inertia of a uniform solid
+    /// (or `inertia`, kg m^2, when given), at `initial`.
+    pub fn new(shape: Shape, mass: f64, inertia: Option<DVec3>, fixed: bool, initial: RigidBody, law: ContactLaw) -> Self {
+        let inertia = inertia.unwrap_or_else(|| solid_inertia(&shape, mass));
+        TargetModel {
+            shape,
+            mass: MassProperties { mass, inertia },
+            fixed,
+            initial,
+            law,
+            lone: Vec::new(),
+            weight: DVec3::ZERO,
+        }
+    }
+
+    /// The target of a scenario (None for `target.shape = "none"`).
+    pub fn of(s: &Scenario) -> Option<TargetModel> {
+        let t = &s.target;
+        let shape = match t.shape {
+            TargetShape::None => return None,
+            TargetShape::Sphere => Shape::Sphere { radius: t.radius },
+            TargetShape::Box => Shape::Box { half_extents: DVec3::from_array(t.half_extents) },
+            TargetShape::Cylinder => Shape::Cylinder { radius: t.radius, half_length: 0.5 * t.length },
+        };
+        let [roll, pitch, yaw] = t.orientation.map(f64::to_radians);
+        let orientation = DQuat::from_euler(glam::EulerRot::ZYX, yaw, pitch, roll);
+        let inertia = (t.inertia != [0.0; 3]).then(|| DVec3::from_array(t.inertia));
+        let mut m = TargetModel::new(
+            shape,
+            t.mass,
+            inertia,
+            t.fixed,
+            RigidBody {
+                position: DVec3::from_array(t.position),
+                velocity: DVec3::ZERO,
+                orientation,
+                momentum_body: DVec3::ZERO,
+            },
+            ContactLaw { stiffness: s.contact.stiffness, damping_ratio: s.contact.damping_ratio, friction: s.contact.friction },
+        );
+        if s.environment.kind == crate::scenario::EnvironmentKind::Ground && !t.fixed {
+            let g = DVec3::from_array(s.environment.gravity_direction).normalize();
+            m.weight = g * (s.environment.gravity * t.mass);
+        }
+        if !t.fixed {
+            m.initial.velocity = DVec3::from_array(t.velocity);
+            m.initial.momentum_body = DVec3::from_array(t.angular_velocity.map(f64::to_radians)) * m.mass.inertia;
+        }
+        Some(m)
+    }
+}
+
+/// The principal moments of inertia of a uniform solid of `shape` and `mass` (kg),
+/// kg m^2: a sphere `2/5 M r^2`; a box `M (b^2 + c^2) / 3` with half extents;
+/// a cylinder along z `M r^2 / 2` about its axis, `M (3 r^2 + L^2) / 12` across.
+pub fn solid_inertia(shape: &Shape, mass: f64) -> DVec3 {
+    match *shape {
+        Shape::Sphere { radius } => DVec3::splat(0.4 * mass * radius * radius),
+        Shape::Box { half_extents: h } => {
+            DVec3::new(h.y * h.y + h.z * h.z, h.x * h.x + h.z * h.z, h.x * h.x + h.y * h.y) * (mass / 3.0)
+        }
+        Shape::Cylinder { radius, half_length } => {
+            let across = mass * (3.0 * radius * radius + 4.0 * half_length * half_length) / 12.0;
+            DVec3::new(across, across, 0.5 * mass * radius * radius)
+        }
+    }
+}
+
+/// The drawstring: it shortens the natural length of the edge lines.
+#[derive(Clone, Debug, PartialEq)]
+pub struct ClosingModel {
+    /// What starts it.
+    pub trigger: ClosingTrigger,
+    /// Delay after the trigger, s.
+    pub delay: f64,
+    /// Shortening rate of the perimeter's natural length, m/s.
+    pub rate: f64,
+    /// Shortest perimeter, fraction of its natural length.
+    pub min_fraction: f64,
+    /// The edge links.
+    pub links: Vec<u32>,
+    /// Their natural lengths before closing, m.
+    pub rest_length: Vec<f64>,
+    /// The perimeter's natural length, m.
+    pub perimeter: f64,
+}
+
+impl ClosingModel {
+    /// The natural length of the perimeter, as a fraction of its own, `t` seconds
+    /// after the closing started.
+    pub fn fraction(&self, t: f64) -> f64 {
+        (1.0 - self.rate * t.max(0.0) / self.perimeter).max(self.min_fraction)
+    }
 }
 
 /// Node blocks of a model with many links (see [`LinkSchedule`]); fixed, so that
@@ -505,7 +626,44 @@ impl Model {
             net_node_count,
             design_area: s.net.design_area,
             schedule,
-        })
+            target: None,
+            closing: None,
+        }
+        .with_capture(s))
+    }
+
+    /// This model with the target and the closing mechanism of `s`.
+    fn with_capture(mut self, s: &Scenario) -> Model {
+        if let Some(t) = TargetModel::of(s) {
+            self = self.with_target(t);
+        }
+        if s.closing.mechanism == ClosingMechanism::Drawstring {
+            let links: Vec<u32> =
+                (0..self.links.len()).filter(|&l| self.links.class[l] == ThreadClass::Edge).map(|l| l as u32).collect();
+            let rest_length: Vec<f64> = links.iter().map(|&l| self.links.rest_length[l as usize]).collect();
+            self.closing = Some(ClosingModel {
+                trigger: s.closing.trigger,
+                delay: s.closing.delay,
+                rate: s.closing.rate,
+                min_fraction: s.closing.min_fraction,
+                perimeter: rest_length.iter().sum(),
+                links,
+                rest_length,
+            });
+        }
+        self
+    }
+
+    /// This model with a target: the nodes that no segment joins touch it alone.
+    pub fn with_target(mut self, mut target: TargetModel) -> Model {
+        let mut joined = vec![false; self.node_count];
+        for l in 0..self.links.len() {
+            joined[self.links.a[l] as usize] = true;
+            joined[self.links.b[l] as usize] = true;
+        }
+        target.lone = (0..self.node_count).filter(|&i| !joined[i]).map(|i| i as u32).collect();
+        self.target = Some(target);
+        self
     }
 
     /// A free-form lumped-mass system of point masses (kg) joined by `links`: no
@@ -542,6 +700,8 @@ impl Model {
             net_node_count: node_count,
             design_area: 1.0,
             schedule,
+            target: None,
+            closing: None,
         }
     }
 
@@ -622,7 +782,40 @@ impl Model {
             let z = gamma[i] / (2.0 * w);
             dt = dt.min(2.0 / w * ((1.0 + z * z).sqrt() - z));
         }
+        if let Some(t) = &self.target {
+            dt = dt.min(self.contact_step(t));
+        }
         safety * dt
+    }
+
+    /// The stable step of the contact with a target at safety 1, s, by the same rule
+    /// as [`Model::stable_step`], taken on its own so that a target whose contact
+    /// is softer than the threads leaves the step as it was: every segment at a
+    /// node may touch with the full stiffness k on that node (a lone node
+    /// likewise), with the normal damping `2 zeta sqrt(k m)` and the friction's
+    /// stick damping `2 sqrt(k m)`.
+    pub fn contact_step(&self, t: &TargetModel) -> f64 {
+        let mut degree = vec![0u32; self.node_count];
+        for l in 0..self.links.len() {
+            degree[self.links.a[l] as usize] += 1;
+            degree[self.links.b[l] as usize] += 1;
+        }
+        for &i in &t.lone {
+            degree[i as usize] += 1;
+        }
+        let (k, zeta) = (t.law.stiffness, t.law.damping_ratio);
+        let mut dt = f64::INFINITY;
+        for (i, &d) in degree.iter().enumerate() {
+            if d == 0 {
+                continue;
+            }
+            let w2 = d as f64 * k / self.mass[i];
+            let w = w2.sqrt();
+            let gamma = d as f64 * 2.0 * (zeta + 1.0) * (k / self.mass[i]).sqrt();
+            let z = gamma / (2.0 * w);
+            dt = dt.min(2.0 / w * ((1.0 + z * z).sqrt() - z));
+        }
+        dt
     }
 
     /// Number of nodes of the net sheet (mesh nodes and the centre node); they come

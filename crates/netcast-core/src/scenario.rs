@@ -54,6 +54,12 @@ pub struct Scenario {
     pub integrator: IntegratorConfig,
     /// What the run records.
     pub output: OutputConfig,
+    /// The rigid target body to catch (none by default).
+    pub target: TargetConfig,
+    /// The contact of the net with the target.
+    pub contact: ContactConfig,
+    /// The closing mechanism of the net's mouth.
+    pub closing: ClosingConfig,
 }
 
 impl Default for Scenario {
@@ -71,6 +77,9 @@ impl Default for Scenario {
             metrics: MetricsConfig::default(),
             integrator: IntegratorConfig::default(),
             output: OutputConfig::default(),
+            target: TargetConfig::default(),
+            contact: ContactConfig::default(),
+            closing: ClosingConfig::default(),
         }
     }
 }
@@ -490,6 +499,143 @@ impl Default for OutputConfig {
     }
 }
 
+/// The target's shape.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum TargetShape {
+    /// No target (default): the flight is that of the net alone, bit for bit.
+    None,
+    /// A solid sphere of `target.radius`.
+    Sphere,
+    /// A solid box of `target.half_extents`.
+    Box,
+    /// A solid cylinder of `target.radius` and `target.length`, along body z.
+    Cylinder,
+}
+
+/// The rigid target body (docs/capture.md). Its keys other than `shape` are unused
+/// when `shape = "none"`, but range-checked whatever the shape.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct TargetConfig {
+    /// Shape. Default `"none"`; allowed `"none"`, `"sphere"`, `"box"`, `"cylinder"`.
+    pub shape: TargetShape,
+    /// Mass, kg. Default 500; allowed (0, 1e9].
+    pub mass: f64,
+    /// Radius of a sphere or cylinder, m. Default 1; allowed (0, 1000].
+    pub radius: f64,
+    /// Half extents of a box along its body axes, m. Default [1, 1, 1]; allowed
+    /// each (0, 1000].
+    pub half_extents: [f64; 3],
+    /// Length of a cylinder along its body z, m. Default 2; allowed (0, 1000].
+    pub length: f64,
+    /// Initial position of the centre of mass, m. Default [0, 0, 12]; allowed each
+    /// [-1e6, 1e6].
+    pub position: [f64; 3],
+    /// Initial velocity, m/s. Default [0, 0, 0]; allowed each [-1e4, 1e4].
+    pub velocity: [f64; 3],
+    /// Initial orientation as roll, pitch and yaw (z-y-x: yaw about z, then pitch
+    /// about the new y, then roll about the new x), deg. Default [0, 0, 0];
+    /// allowed each [-360, 360].
+    pub orientation: [f64; 3],
+    /// Initial angular velocity in body axes, deg/s. Default [0, 0, 0]; allowed
+    /// each [-1e5, 1e5].
+    pub angular_velocity: [f64; 3],
+    /// Principal moments of inertia on the body axes, kg m^2. Default [0, 0, 0]:
+    /// from the shape, as a uniform solid; allowed all zero, or each in (0, 1e12]
+    /// with each no larger than the sum of the other two.
+    pub inertia: [f64; 3],
+    /// Whether the body is immovable (for tests). Default false.
+    pub fixed: bool,
+}
+
+impl Default for TargetConfig {
+    fn default() -> Self {
+        TargetConfig {
+            shape: TargetShape::None,
+            mass: 500.0,
+            radius: 1.0,
+            half_extents: [1.0; 3],
+            length: 2.0,
+            position: [0.0, 0.0, 12.0],
+            velocity: [0.0; 3],
+            orientation: [0.0; 3],
+            angular_velocity: [0.0; 3],
+            inertia: [0.0; 3],
+            fixed: false,
+        }
+    }
+}
+
+/// The penalty contact of the net's segments with the target (docs/capture.md).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct ContactConfig {
+    /// Penalty stiffness k of one contact, N/m. Default 1000; allowed (0, 1e9].
+    pub stiffness: f64,
+    /// Damping ratio zeta of one contact. Default 0.5; allowed [0, 1).
+    pub damping_ratio: f64,
+    /// Coulomb friction coefficient mu, static and kinetic. Default 0.3; allowed [0, 10].
+    pub friction: f64,
+}
+
+impl Default for ContactConfig {
+    fn default() -> Self {
+        ContactConfig { stiffness: 1000.0, damping_ratio: 0.5, friction: 0.3 }
+    }
+}
+
+/// The closing mechanism.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum ClosingMechanism {
+    /// No closing (default).
+    None,
+    /// A drawstring through the edge lines shortens their natural length.
+    Drawstring,
+}
+
+/// What starts the closing.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum ClosingTrigger {
+    /// `closing.delay` after the launch.
+    Time,
+    /// `closing.delay` after the first contact with the target (default).
+    Contact,
+}
+
+/// The closing of the net's mouth (docs/capture.md). Its keys other than
+/// `mechanism` are unused when `mechanism = "none"`, but range-checked.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct ClosingConfig {
+    /// Mechanism. Default `"none"`; allowed `"none"`, `"drawstring"`.
+    pub mechanism: ClosingMechanism,
+    /// What starts it. Default `"contact"` (needs a target); allowed `"time"`, `"contact"`.
+    pub trigger: ClosingTrigger,
+    /// Delay after the trigger, s. Default 0.2; allowed [0, 1e4].
+    pub delay: f64,
+    /// Rate at which the perimeter's natural length shortens, m/s. Default 10;
+    /// allowed (0, 1e4].
+    pub rate: f64,
+    /// Shortest perimeter, as a fraction of its natural length. Default 0.1;
+    /// allowed (0, 1].
+    pub min_fraction: f64,
+}
+
+impl Default for ClosingConfig {
+    fn default() -> Self {
+        ClosingConfig {
+            mechanism: ClosingMechanism::None,
+            trigger: ClosingTrigger::Contact,
+            delay: 0.2,
+            rate: 10.0,
+            min_fraction: 0.1,
+        }
+    }
+}
+
 /// Why a scenario was refused.
 #[derive(Clone, Debug, PartialEq, thiserror::Error)]
 pub enum ScenarioError {
@@ -751,7 +897,100 @@ impl Scenario {
         if !(1..=1000).contains(&self.output.snapshots) {
             return Err(range_err("output.snapshots", self.output.snapshots, "an integer in 1..=1000"));
         }
+        self.validate_capture()?;
         Ok(())
+    }
+
+    /// The checks of `[target]`, `[contact]` and `[closing]`.
+    fn validate_capture(&self) -> Result<(), ScenarioError> {
+        let t = &self.target;
+        if !(t.mass.is_finite() && t.mass > 0.0 && t.mass <= 1e9) {
+            return Err(range_err("target.mass", t.mass, "a finite number in (0, 1e9]"));
+        }
+        let size = |key: &str, v: f64| {
+            if v.is_finite() && v > 0.0 && v <= 1000.0 {
+                Ok(())
+            } else {
+                Err(range_err(key, v, "a finite number in (0, 1000]"))
+            }
+        };
+        size("target.radius", t.radius)?;
+        size("target.length", t.length)?;
+        for k in 0..3 {
+            size(&format!("target.half_extents.{k}"), t.half_extents[k])?;
+            within(&format!("target.position.{k}"), t.position[k], -1e6, 1e6)?;
+            within(&format!("target.velocity.{k}"), t.velocity[k], -1e4, 1e4)?;
+            within(&format!("target.orientation.{k}"), t.orientation[k], -360.0, 360.0)?;
+            within(&format!("target.angular_velocity.{k}"), t.angular_velocity[k], -1e5, 1e5)?;
+        }
+        let i = t.inertia;
+        if i != [0.0; 3] {
+            for k in 0..3 {
+                let v = i[k];
+                if !(v.is_finite() && v > 0.0 && v <= 1e12) {
+                    return Err(range_err(
+                        &format!("target.inertia.{k}"),
+                        v,
+                        "a finite number in (0, 1e12] (or all three 0: from the shape)",
+                    ));
+                }
+                let others = i[(k + 1) % 3] + i[(k + 2) % 3];
+                if v > others {
+                    return Err(range_err(
+                        &format!("target.inertia.{k}"),
+                        v,
+                        &format!("at most the sum of the other two moments, {others} (the triangle inequality of a rigid body)"),
+                    ));
+                }
+            }
+        }
+        if t.shape != TargetShape::None {
+            if self.environment.kind == EnvironmentKind::Orbit {
+                return Err(range_err(
+                    "target.shape",
+                    format!("{:?}", t.shape).to_lowercase(),
+                    "\"none\" with environment.kind = \"orbit\" (a target flies in \"vacuum\" or \"ground\")",
+                ));
+            }
+            if self.integrator.kind != IntegratorKind::Verlet {
+                return Err(range_err(
+                    "target.shape",
+                    format!("{:?}", t.shape).to_lowercase(),
+                    "\"none\" with integrator.kind = \"rk4\" (a target needs \"verlet\")",
+                ));
+            }
+        }
+        let c = &self.contact;
+        if !(c.stiffness.is_finite() && c.stiffness > 0.0 && c.stiffness <= 1e9) {
+            return Err(range_err("contact.stiffness", c.stiffness, "a finite number in (0, 1e9]"));
+        }
+        if !(c.damping_ratio.is_finite() && c.damping_ratio >= 0.0 && c.damping_ratio < 1.0) {
+            return Err(range_err("contact.damping_ratio", c.damping_ratio, "a finite number in [0, 1)"));
+        }
+        within("contact.friction", c.friction, 0.0, 10.0)?;
+        let z = &self.closing;
+        within("closing.delay", z.delay, 0.0, 1e4)?;
+        if !(z.rate.is_finite() && z.rate > 0.0 && z.rate <= 1e4) {
+            return Err(range_err("closing.rate", z.rate, "a finite number in (0, 1e4]"));
+        }
+        if !(z.min_fraction.is_finite() && z.min_fraction > 0.0 && z.min_fraction <= 1.0) {
+            return Err(range_err("closing.min_fraction", z.min_fraction, "a finite number in (0, 1]"));
+        }
+        if z.mechanism != ClosingMechanism::None && z.trigger == ClosingTrigger::Contact && t.shape == TargetShape::None
+        {
+            return Err(range_err(
+                "closing.trigger",
+                "\"contact\"",
+                "\"time\" when target.shape = \"none\" (there is nothing to touch)",
+            ));
+        }
+        Ok(())
+    }
+
+    /// Whether the flight has a target or a closing mechanism: such a flight flies
+    /// alone, never as a lane of a batch ([`crate::batch`]).
+    pub fn has_capture(&self) -> bool {
+        self.target.shape != TargetShape::None || self.closing.mechanism != ClosingMechanism::None
     }
 
     /// Sets one field by its dotted key path. Array elements are addressed by index

@@ -19,11 +19,12 @@ use crate::integrate::verlet::VelocityVerlet;
 use crate::integrate::TimeStepper;
 use crate::lane::{Mask, Real, Vec3};
 use crate::metrics::area::hull_area;
+use crate::metrics::capture::{CaptureSummary, TargetSummary};
 use crate::metrics::energy::EnergyBudget;
 use crate::metrics::working::{Spell, WorkingTracker};
 use crate::metrics::{centre_of_mass, CentreOfMass};
 use crate::model::{LaneParams, Model, ThreadClass};
-use crate::scenario::{EnvironmentKind, IntegratorKind, Scenario, ScenarioError};
+use crate::scenario::{ClosingTrigger, EnvironmentKind, IntegratorKind, Scenario, ScenarioError};
 use crate::state::State;
 use glam::DVec3;
 use serde::{Deserialize, Serialize};
@@ -150,6 +151,24 @@ pub struct Row {
     pub belts_broken: usize,
     /// Largest tension in each class since the previous row (over every step), N.
     pub max_tension: ClassTensions,
+    /// The target and its contact now (None without a target).
+    #[serde(default)]
+    pub capture: Option<CaptureRow>,
+}
+
+/// The target's part of a time-series row.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct CaptureRow {
+    /// Contacts (segments and lone nodes touching the target).
+    pub contacts: usize,
+    /// Nodes that carry a contact force.
+    pub contact_nodes: usize,
+    /// Magnitude of the resultant contact force on the target, N.
+    pub contact_force_n: f64,
+    /// Target's centre of mass, m.
+    pub target_position: DVec3,
+    /// Target's velocity, m/s.
+    pub target_velocity: DVec3,
 }
 
 /// The time series at the output interval.
@@ -206,6 +225,15 @@ pub struct Summary {
     pub nodes: usize,
     /// Links (thread segments) in the model.
     pub segments: usize,
+    /// Mass of the net's nodes and the pilot masses (the centre of mass's), kg.
+    #[serde(default)]
+    pub net_mass_kg: f64,
+    /// The capture metrics (None without a target).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub capture: Option<CaptureSummary>,
+    /// The target at the end (None without a target).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub target: Option<TargetSummary>,
 }
 
 /// What a run returns.
@@ -250,6 +278,36 @@ struct Dissipation<R> {
     belt_work: R,
     brake: R,
     environment_work: R,
+    contact: R,
+    friction: R,
+    closing: R,
+}
+
+/// The window over which the target's speed relative to the net is averaged for
+/// `capture.captured`, s (the last half second of the flight).
+pub const CO_MOVING_WINDOW_S: f64 = 0.5;
+
+impl CaptureTracker {
+    /// The mean speed of the sheet's centre of mass relative to the target over the
+    /// last `window` seconds of the rows (or all of them, when shorter), m/s.
+    fn relative_speed(&self, window: f64) -> Option<f64> {
+        let &(t1, r1) = self.separation.last()?;
+        let &(t0, r0) = self.separation.iter().rev().find(|(t, _)| *t <= t1 - window).or(self.separation.first())?;
+        (t1 > t0).then(|| (r1 - r0).length() / (t1 - t0))
+    }
+}
+
+/// What a flight's capture metrics follow from step to step.
+#[derive(Clone, Debug, Default)]
+struct CaptureTracker {
+    /// The centre of mass of the net's sheet (mesh nodes and C, not the pilot
+    /// masses, which swing about it) less the target's centre at each output row.
+    separation: Vec<(f64, DVec3)>,
+    first_contact: Option<f64>,
+    max_force: f64,
+    max_nodes: usize,
+    /// Speed of the target relative to the net's centre of mass at launch, m/s.
+    initial_relative_speed: f64,
 }
 
 /// The parts of the force at the start of a step that the energy budget needs.
@@ -259,6 +317,7 @@ struct PreviousForces<R: Real> {
     belt_vector: Vec<R::V3>,
     brake: Vec<Option<(usize, DVec3)>>,
     environment_force: Vec<R::V3>,
+    target: Vec<crate::forces::TargetForces>,
 }
 
 impl<R: Real> PreviousForces<R> {
@@ -269,6 +328,7 @@ impl<R: Real> PreviousForces<R> {
             belt_vector: Vec::new(),
             brake: vec![None; R::LANES],
             environment_force: Vec::new(),
+            target: Vec::new(),
         }
     }
     /// Keeps the forces of `e`, the evaluation at the start of a step. The per-node
@@ -278,6 +338,9 @@ impl<R: Real> PreviousForces<R> {
         std::mem::swap(&mut self.environment_force, &mut e.environment_force);
         self.belt_vector.clone_from(&e.belt_vector);
         self.brake.clone_from(&e.brake);
+        if !e.target.is_empty() {
+            self.target.clone_from(&e.target);
+        }
     }
 }
 
@@ -309,6 +372,7 @@ pub struct Simulation<R: Real = f64> {
     force_evaluations: Vec<u64>,
     previous_velocity: Vec<R::V3>,
     failed: Vec<Option<SimError>>,
+    capture: Vec<CaptureTracker>,
 }
 
 /// The step and output cadence of a scenario, from its model.
@@ -393,6 +457,10 @@ impl<R: Real> Simulation<R> {
         assert_eq!(scenarios.len(), R::LANES, "one scenario per lane");
         let models = scenarios.iter().map(Model::build).collect::<Result<Vec<_>, _>>()?;
         let scenario = &scenarios[0];
+        assert!(
+            R::LANES == 1 || !scenarios.iter().any(Scenario::has_capture),
+            "a flight with a target or a closing mechanism flies alone"
+        );
         let cadence = Cadence::of(scenario, &models[0]);
         for (s, m) in scenarios.iter().zip(&models).skip(1) {
             assert_eq!(Cadence::of(s, m), cadence, "the flights of a batch share a step");
@@ -422,7 +490,13 @@ impl<R: Real> Simulation<R> {
         for &(i, v) in &lanes.launch_velocity {
             initial_energy += R::splat(0.5) * lanes.mass(&model, i as usize) * v.length_squared();
         }
-        let launched_energy = kinetic_energy(&state);
+        let mut launched_energy = kinetic_energy(&state);
+        // A moving target brings its kinetic energy: it counts in E_0 from the start.
+        if let Some(t) = &model.target {
+            let k = R::splat(t.initial.kinetic_energy(&t.mass));
+            initial_energy += k;
+            launched_energy += k;
+        }
         let ad = model.design_area;
         let trackers = scenarios
             .iter()
@@ -447,7 +521,15 @@ impl<R: Real> Simulation<R> {
             step: 0,
             initial_energy,
             launched_energy,
-            dissipation: Dissipation { damping: zero, belt_work: zero, brake: zero, environment_work: zero },
+            dissipation: Dissipation {
+                damping: zero,
+                belt_work: zero,
+                brake: zero,
+                environment_work: zero,
+                contact: zero,
+                friction: zero,
+                closing: zero,
+            },
             trackers,
             row_tension: vec![ClassTensions::default(); n],
             flight_tension: vec![ClassTensions::default(); n],
@@ -456,6 +538,7 @@ impl<R: Real> Simulation<R> {
             force_evaluations: vec![1; n],
             previous_velocity: Vec::new(),
             failed: vec![None; n],
+            capture: vec![CaptureTracker::default(); n],
         };
         sim.previous_velocity = sim.state.velocity.clone();
         let com = centre_of_mass::<R>(&sim.model, &sim.lanes, &sim.state.position, &sim.state.velocity);
@@ -464,7 +547,11 @@ impl<R: Real> Simulation<R> {
             sim.row_tension[k] = tensions;
             sim.flight_tension[k] = tensions;
             sim.trackers[k].push(0.0, sim.current.spread_area.lane(k), com.position.z().lane(k));
+            if let Some(t) = sim.state.target.get(k) {
+                sim.capture[k].initial_relative_speed = (t.body.velocity - com.velocity.lane(k)).length();
+            }
         }
+        sim.track_capture();
         Ok(sim)
     }
 
@@ -578,6 +665,9 @@ impl<R: Real> Simulation<R> {
         d.belt_work += belt_work;
         d.brake += brake;
         d.environment_work += environment;
+        if !self.current.target.is_empty() {
+            self.contact_work(q);
+        }
         // The rest is serial: keep an idle worker awake for the next step's block pass.
         crate::parallel::keep_awake(self.model.schedule.is_parallel(), || self.commit_step(net_mass, moment));
         match self.failed.iter().find_map(Option::as_ref) {
@@ -586,9 +676,81 @@ impl<R: Real> Simulation<R> {
         }
     }
 
+    /// The work over the step of the contact's damping and friction on the nodes
+    /// (the budget's sum over the contacts at both ends of the step) and on the
+    /// target (its kicks' shares), and of the environment on the target.
+    fn contact_work(&mut self, q: f64) {
+        let (v0, v1) = (&self.previous_velocity, &self.state.velocity);
+        let (mut damping, mut friction, mut environment) = (self.dissipation.contact, self.dissipation.friction, self.dissipation.environment_work);
+        for k in 0..R::LANES {
+            let (mut wd, mut wf) = (0.0, 0.0);
+            for set in [&self.previous.target[k].contact, &self.current.target[k].contact] {
+                for c in &set.points {
+                    let (a, b) = (c.a as usize, c.b as usize);
+                    let va = v0[a].lane(k) + v1[a].lane(k);
+                    let v = if a == b { va } else { va * (1.0 - c.s) + (v0[b].lane(k) + v1[b].lane(k)) * c.s };
+                    wd += q * c.force.damping.dot(v);
+                    wf += q * c.force.friction.dot(v);
+                }
+            }
+            let w = self.state.target[k].work;
+            damping.set_lane(k, damping.lane(k) - (wd + w[0]));
+            friction.set_lane(k, friction.lane(k) - (wf + w[1]));
+            environment.set_lane(k, environment.lane(k) + w[2]);
+        }
+        let d = &mut self.dissipation;
+        (d.contact, d.friction, d.environment_work) = (damping, friction, environment);
+    }
+
+    /// Feeds the capture metrics from the evaluation at the committed state.
+    fn track_capture(&mut self) {
+        for (k, tf) in self.current.target.iter().enumerate() {
+            let c = &mut self.capture[k];
+            if !tf.contact.points.is_empty() && c.first_contact.is_none() {
+                c.first_contact = Some(self.state.time);
+            }
+            c.max_force = c.max_force.max(tf.contact.body_force.total().length());
+            c.max_nodes = c.max_nodes.max(tf.contact.nodes());
+        }
+    }
+
+    /// The drawstring: once its trigger and delay have passed, it shortens the edge
+    /// lines' natural length at fixed positions; the jump of their elastic energy
+    /// is the work it does. Returns whether it changed anything (the forces are then
+    /// evaluated again).
+    fn close(&mut self, k: usize) -> bool {
+        let Some(c) = &self.model.closing else { return false };
+        let time = self.state.time;
+        let start = match c.trigger {
+            ClosingTrigger::Time => Some(c.delay),
+            ClosingTrigger::Contact => self.capture[k].first_contact.map(|t| t + c.delay),
+        };
+        let Some(start) = start.filter(|&s| time >= s) else { return false };
+        let cs = &mut self.state.closing[k];
+        cs.started.get_or_insert(start);
+        let f = c.fraction(time - start);
+        if f == cs.fraction {
+            return false;
+        }
+        cs.fraction = f;
+        let links = &mut self.model.links;
+        let mut work = 0.0;
+        for (&l, &l0) in c.links.iter().zip(&c.rest_length) {
+            let l = l as usize;
+            let length = (self.state.position[links.b[l] as usize].lane(k) - self.state.position[links.a[l] as usize].lane(k)).length();
+            let new = l0 * f;
+            work += elastic_energy(length, new, links.stiffness[l]) - elastic_energy(length, links.rest_length[l], links.stiffness[l]);
+            links.rest_length[l] = new;
+        }
+        let d = &mut self.dissipation.closing;
+        d.set_lane(k, d.lane(k) + work);
+        true
+    }
+
     /// The serial end of a step: the belts' history, the payout, the pilots' firing
     /// and the metrics feed, lane by lane where the lanes differ.
     fn commit_step(&mut self, net_mass: R, moment: R::V3) {
+        self.track_capture();
         // Commit the belts' history.
         for (m, &e) in self.state.belt_max_elongation.iter_mut().zip(&self.current.belt_elongation) {
             *m = m.max(e);
@@ -634,6 +796,9 @@ impl<R: Real> Simulation<R> {
                     self.launched_energy.set_lane(k, self.launched_energy.lane(k) + 0.5 * m * v.length_squared());
                     *released = true;
                 }
+            }
+            if self.model.closing.is_some() && self.close(k) {
+                *released = true;
             }
         }
         let mask = lane_mask::<R>(&released);
@@ -760,6 +925,11 @@ impl<R: Real> Simulation<R> {
                     tearing_j: d.belt_work.lane(k) - ub.lane(k),
                     brake_j: d.brake.lane(k),
                     environment_work_j: d.environment_work.lane(k),
+                    target_kinetic_j: self.model.target.as_ref().map_or(0.0, |t| self.state.target[k].body.kinetic_energy(&t.mass)),
+                    contact_elastic_j: self.current.target.get(k).map_or(0.0, |t| t.contact.elastic_energy),
+                    contact_j: d.contact.lane(k),
+                    friction_j: d.friction.lane(k),
+                    closing_j: d.closing.lane(k),
                     closure_rel: 0.0,
                 };
                 b.closure_rel = (b.accounted_j() - launched) / b.initial_j;
@@ -796,6 +966,15 @@ impl<R: Real> Simulation<R> {
         for (k, energy) in energies.into_iter().enumerate() {
             if self.failed[k].is_some() {
                 continue;
+            }
+            if let Some(t) = self.state.target.get(k) {
+                let (mut m, mut p) = (0.0, DVec3::ZERO);
+                for i in 0..self.model.sheet_node_count() {
+                    let mi = self.lanes.mass(&self.model, i).lane(k);
+                    m += mi;
+                    p += self.state.position[i].lane(k) * mi;
+                }
+                self.capture[k].separation.push((self.state.time, p / m - t.body.position));
             }
             match self.row(k, energy, com.lane::<R>(k)) {
                 Ok(row) => {
@@ -860,6 +1039,13 @@ impl<R: Real> Simulation<R> {
             belts_torn,
             belts_broken,
             max_tension: self.row_tension[k],
+            capture: self.current.target.get(k).map(|t| CaptureRow {
+                contacts: t.contact.points.len(),
+                contact_nodes: t.contact.nodes(),
+                contact_force_n: t.contact.body_force.total().length(),
+                target_position: self.state.target[k].body.position,
+                target_velocity: self.state.target[k].body.velocity,
+            }),
         })
     }
 
@@ -950,7 +1136,46 @@ impl<R: Real> Simulation<R> {
             belts_broken,
             nodes: self.model.node_count,
             segments: self.model.links.len(),
+            net_mass_kg: (0..self.model.net_node_count).map(|i| self.lanes.mass(&self.model, i).lane(k)).sum(),
+            capture: self.capture_summary(k, com.lane::<R>(k)),
+            target: self.model.target.as_ref().map(|t| {
+                let b = &self.state.target[k].body;
+                TargetSummary {
+                    final_position: b.position.to_array(),
+                    final_velocity: b.velocity.to_array(),
+                    final_angular_velocity: b.omega_body(&t.mass).to_array().map(f64::to_degrees),
+                }
+            }),
         }
+    }
+
+    /// The capture metrics of lane `k` at the committed state (metrics::capture).
+    fn capture_summary(&self, k: usize, com: CentreOfMass) -> Option<CaptureSummary> {
+        let t = self.model.target.as_ref()?;
+        let c = &self.capture[k];
+        let b = &self.state.target[k].body;
+        let nodes: Vec<DVec3> = self.state.position[..self.model.net_node_count].iter().map(|p| p.lane(k)).collect();
+        let samples: Vec<DVec3> = t.shape.samples().iter().map(|p| b.position + b.orientation * *p).collect();
+        let inside = crate::metrics::capture::inside_hull(&nodes, &samples);
+        let enclosed_fraction = inside.iter().filter(|&&i| i).count() as f64 / inside.len() as f64;
+        let ring: Vec<DVec3> = self.model.perimeter.iter().map(|&i| self.state.position[i as usize].lane(k)).collect();
+        let mouth_area_m2 = crate::metrics::capture::ring_area(&ring);
+        let mouth_closure = (1.0 - mouth_area_m2 / self.model.design_area).clamp(0.0, 1.0);
+        let relative_speed_m_s = c.relative_speed(CO_MOVING_WINDOW_S).unwrap_or((b.velocity - com.velocity).length());
+        let enclosed = inside.iter().all(|&i| i);
+        let co_moving = relative_speed_m_s <= 0.2 * c.initial_relative_speed;
+        Some(CaptureSummary {
+            first_contact_s: c.first_contact,
+            max_contact_force_n: c.max_force,
+            max_contact_nodes: c.max_nodes,
+            enclosed,
+            enclosed_fraction,
+            mouth_closure,
+            mouth_area_m2,
+            relative_speed_m_s,
+            captured: enclosed && mouth_area_m2 < t.shape.smallest_section() && co_moving,
+            quality: enclosed_fraction * mouth_closure,
+        })
     }
 }
 

@@ -6,6 +6,7 @@
 
 use crate::lane::{Real, Vec3};
 use crate::model::{LaneParams, Model};
+use crate::rigid::RigidBody;
 
 /// Payout of the connecting tether.
 ///
@@ -33,6 +34,32 @@ pub struct State<R: Real = f64> {
     pub belt_max_elongation: Vec<R>,
     /// Tether payout of each lane.
     pub payout: Vec<Payout>,
+    /// The target of each lane (empty without a target).
+    pub target: Vec<TargetState>,
+    /// The closing of each lane (empty without a closing mechanism).
+    pub closing: Vec<ClosingState>,
+}
+
+/// The target's state in one lane.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct TargetState {
+    /// The committed body.
+    pub body: RigidBody,
+    /// The body as the forces see it: the committed pose, with the velocities the
+    /// step predicts (velocity Verlet's `v~`) while a step evaluates its forces.
+    pub trial: RigidBody,
+    /// Work on the body over the last step by the contact's damping, its friction
+    /// and the environment, J (exact shares of its kicks, [`RigidBody::kick`]).
+    pub work: [f64; 3],
+}
+
+/// The closing mechanism's state in one lane.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct ClosingState {
+    /// When the closing started, s.
+    pub started: Option<f64>,
+    /// The perimeter's natural length now, as a fraction of its own.
+    pub fraction: f64,
 }
 
 impl<R: Real> State<R> {
@@ -66,6 +93,12 @@ impl<R: Real> State<R> {
             inverse_mass,
             belt_max_elongation: vec![R::splat(0.0); model.belts.len()],
             payout: vec![Payout::default(); R::LANES],
+            target: model.target.as_ref().map_or_else(Vec::new, |t| {
+                vec![TargetState { body: t.initial, trial: t.initial, work: [0.0; 3] }; R::LANES]
+            }),
+            closing: model.closing.as_ref().map_or_else(Vec::new, |_| {
+                vec![ClosingState { started: None, fraction: 1.0 }; R::LANES]
+            }),
         }
     }
 

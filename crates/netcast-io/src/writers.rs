@@ -7,7 +7,7 @@ use crate::error::{Error, Result};
 use crate::record::{Snapshot, Topology};
 use glam::DVec3;
 use netcast_core::model::NodeKind;
-use netcast_core::sim::Row;
+use netcast_core::sim::{CaptureRow, Row};
 use netcast_core::{Scenario, Summary, ThreadClass, TimeSeries};
 use serde::Serialize;
 use std::fmt::Write as _;
@@ -87,6 +87,27 @@ fn row_fields(r: &Row) -> [String; 30] {
     .map(|x| x.to_string())
 }
 
+/// The columns `timeseries.csv` adds after [`TIMESERIES_COLUMNS`] when the flight
+/// has a target (docs/capture.md).
+pub const CAPTURE_COLUMNS: [&str; 10] = [
+    "contacts",
+    "contact_nodes",
+    "contact_force_n",
+    "target_x_m",
+    "target_y_m",
+    "target_z_m",
+    "target_vx_m_s",
+    "target_vy_m_s",
+    "target_vz_m_s",
+    "target_speed_m_s",
+];
+
+fn capture_fields(c: &CaptureRow) -> [String; 10] {
+    let (p, v) = (c.target_position, c.target_velocity);
+    [c.contacts as f64, c.contact_nodes as f64, c.contact_force_n, p.x, p.y, p.z, v.x, v.y, v.z, v.length()]
+        .map(|x| x.to_string())
+}
+
 fn csv_err(path: &Path) -> impl Fn(csv::Error) -> Error + '_ {
     move |e| Error::write(path, e)
 }
@@ -94,9 +115,18 @@ fn csv_err(path: &Path) -> impl Fn(csv::Error) -> Error + '_ {
 /// Writes `timeseries.csv`: one row per output interval.
 pub fn write_timeseries(path: &Path, series: &TimeSeries) -> Result<()> {
     let mut w = csv::Writer::from_path(path).map_err(csv_err(path))?;
-    w.write_record(TIMESERIES_COLUMNS).map_err(csv_err(path))?;
+    let capture = series.rows.first().is_some_and(|r| r.capture.is_some());
+    let mut header: Vec<&str> = TIMESERIES_COLUMNS.to_vec();
+    if capture {
+        header.extend(CAPTURE_COLUMNS);
+    }
+    w.write_record(header).map_err(csv_err(path))?;
     for r in &series.rows {
-        w.write_record(row_fields(r)).map_err(csv_err(path))?;
+        let mut fields = row_fields(r).to_vec();
+        if let Some(c) = &r.capture {
+            fields.extend(capture_fields(c));
+        }
+        w.write_record(fields).map_err(csv_err(path))?;
     }
     w.flush().map_err(|e| Error::write(path, e))
 }

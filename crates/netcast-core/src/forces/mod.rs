@@ -10,6 +10,7 @@
 //! and results are bit-identical on any number of threads.
 
 pub mod brake;
+pub mod contact;
 pub mod environment;
 pub mod tear_belt;
 pub mod thread;
@@ -52,6 +53,28 @@ pub struct Evaluation<R: Real = f64> {
     pub environment_force: Vec<R::V3>,
     /// Spread area at these positions, m^2.
     pub spread_area: R,
+    /// The forces on the target, per lane (empty without a target).
+    pub target: Vec<TargetForces>,
+}
+
+/// The forces on the target in one lane.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct TargetForces {
+    /// The contacts with the net, and their force and torque on the target.
+    pub contact: contact::ContactSet,
+    /// The environment's force on the target (its weight on the ground), N.
+    pub environment: DVec3,
+}
+
+impl TargetForces {
+    /// The whole force on the target, N.
+    pub fn force(&self) -> DVec3 {
+        self.contact.body_force.total() + self.environment
+    }
+    /// The whole torque on the target about its centre, N m.
+    pub fn torque(&self) -> DVec3 {
+        self.contact.body_torque.total()
+    }
 }
 
 impl<R: Real> Evaluation<R> {
@@ -69,6 +92,7 @@ impl<R: Real> Evaluation<R> {
             brake: vec![None; R::LANES],
             environment_force: Vec::new(),
             spread_area: zero,
+            target: if model.target.is_some() { vec![TargetForces::default(); R::LANES] } else { Vec::new() },
         }
     }
 
@@ -101,6 +125,9 @@ impl<R: Real> Evaluation<R> {
         for k in 0..R::LANES {
             if mask.lane(k) {
                 self.brake[k] = other.brake[k];
+                if let (Some(t), Some(o)) = (self.target.get_mut(k), other.target.get(k)) {
+                    t.clone_from(o);
+                }
             }
         }
         v3(&mut self.environment_force, &other.environment_force);
@@ -333,6 +360,31 @@ impl<R: Real> ForceModel<'_, R> {
             environment.add_forces(model, lanes, time, position, velocity, &mut out.environment_force);
             for (f, fe) in out.force.iter_mut().zip(&out.environment_force) {
                 *f += *fe;
+            }
+        }
+        if let Some(t) = &model.target {
+            // The target's contact, lane by lane with the one law at f64 (a flight
+            // with a target flies alone: crate::batch).
+            for k in 0..R::LANES {
+                let pose =
+                    contact::TargetPose { shape: &t.shape, mass: &t.mass, fixed: t.fixed, body: &state.target[k].trial };
+                let tf = &mut out.target[k];
+                pose.contacts(
+                    &t.law,
+                    (0..links.len()).map(|l| (links.a[l], links.b[l])),
+                    &t.lone,
+                    |i| position[i].lane(k),
+                    |i| velocity[i].lane(k),
+                    |i| state.inverse_mass[i].lane(k),
+                    &mut tf.contact,
+                );
+                tf.environment = t.weight;
+                let force = &mut out.force;
+                contact::add_to_nodes(&tf.contact, |i, f| {
+                    let mut x = force[i];
+                    x.set_lane(k, x.lane(k) + f);
+                    force[i] = x;
+                });
             }
         }
     }

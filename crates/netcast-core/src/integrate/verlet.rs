@@ -46,6 +46,7 @@ impl<R: Real> TimeStepper<R> for VelocityVerlet<R> {
             first_kick::<R>(x, v, p, f, im, half, dt_r)
         };
         let last = |v: &mut [R::V3], f: &[R::V3], im: &[R]| last_kick::<R>(v, f, im, half);
+        target_first_kick(forces, state, dt, evaluation);
         // The first kick, the drift and the prediction run block by block, each block
         // then evaluating its interior links at once (one parallel pass, not two):
         // a block's links touch only its own nodes, and the kick is element-wise, so
@@ -96,6 +97,7 @@ impl<R: Real> TimeStepper<R> for VelocityVerlet<R> {
             |r, v| last(v, &f[r.clone()], &im[r]),
             |_, _| (),
         );
+        target_last_kick(forces, state, dt, evaluation);
         state.time = t;
     }
     fn evaluations_per_step(&self) -> usize {
@@ -123,5 +125,44 @@ fn first_kick<R: Real>(x: &mut [R::V3], v: &mut [R::V3], p: &mut [R::V3], f: &[R
 fn last_kick<R: Real>(v: &mut [R::V3], f: &[R::V3], im: &[R], half: R) {
     for ((v, f), &im) in v.iter_mut().zip(f).zip(im) {
         *v += *f * (im * half);
+    }
+}
+
+/// The target's first kick and drift ([`crate::rigid`]) with the forces at the start
+/// of the step, and its predicted velocities for the forces at the end, in the
+/// same scheme as the nodes: `v~ = v_(n+1/2) + dt/2 F_n / M`.
+fn target_first_kick<R: Real>(forces: &ForceModel<'_, R>, state: &mut State<R>, dt: f64, e: &Evaluation<R>) {
+    let Some(t) = forces.model.target.as_ref().filter(|t| !t.fixed) else { return };
+    for (ts, tf) in state.target.iter_mut().zip(&e.target) {
+        let c = &tf.contact;
+        let (f, tau) = (tf.force(), tf.torque());
+        let parts = [
+            (c.body_force.damping, c.body_torque.damping),
+            (c.body_force.friction, c.body_torque.friction),
+            (tf.environment, glam::DVec3::ZERO),
+        ];
+        ts.work = ts.body.kick(&t.mass, 0.5 * dt, f, tau, parts);
+        ts.body.drift(&t.mass, dt);
+        ts.trial = ts.body;
+        ts.trial.kick(&t.mass, 0.5 * dt, f, tau, []);
+    }
+}
+
+/// The target's last kick with the forces at the end of the step; its work shares
+/// add to those of the first kick.
+fn target_last_kick<R: Real>(forces: &ForceModel<'_, R>, state: &mut State<R>, dt: f64, e: &Evaluation<R>) {
+    let Some(t) = forces.model.target.as_ref().filter(|t| !t.fixed) else { return };
+    for (ts, tf) in state.target.iter_mut().zip(&e.target) {
+        let c = &tf.contact;
+        let parts = [
+            (c.body_force.damping, c.body_torque.damping),
+            (c.body_force.friction, c.body_torque.friction),
+            (tf.environment, glam::DVec3::ZERO),
+        ];
+        let w = ts.body.kick(&t.mass, 0.5 * dt, tf.force(), tf.torque(), parts);
+        for (a, b) in ts.work.iter_mut().zip(w) {
+            *a += b;
+        }
+        ts.trial = ts.body;
     }
 }

@@ -18,6 +18,14 @@
 //! - brake: the work of the brake force on `M_N`, negated,
 //! - environment: the work of the environment's forces, `W_environment`.
 //!
+//! With a target (docs/capture.md) the budget gains its kinetic energy `K_target`,
+//! the contacts' elastic energy `U_contact = sum k delta^2 / 2` (state functions),
+//! the work dissipated by the contact's damping and by its friction (their work on
+//! the nodes by the same sum, on the target by the exact shares of its kicks,
+//! [`crate::rigid::RigidBody::kick`]), and the work `W_closing` the drawstring
+//! puts in: the jump of `U_threads` when it shortens the edge lines' natural
+//! length at fixed positions. The target's initial kinetic energy counts in E_0.
+//!
 //! The fixed launcher node does no work, nor does a pilot mass held in the
 //! launcher before it fires; firing puts in its launch energy, counted as
 //! `launched` (E_0 once every pilot has fired). What is left, the closure error
@@ -49,6 +57,21 @@ pub struct EnergyBudget {
     pub brake_j: f64,
     /// Work done on the net by the environment, J.
     pub environment_work_j: f64,
+    /// Kinetic energy of the target, translational and rotational, J (0 without one).
+    #[serde(default)]
+    pub target_kinetic_j: f64,
+    /// Elastic energy of the contacts with the target, J.
+    #[serde(default)]
+    pub contact_elastic_j: f64,
+    /// Dissipated by the contact's damping, J.
+    #[serde(default)]
+    pub contact_j: f64,
+    /// Dissipated by the contact's friction, J.
+    #[serde(default)]
+    pub friction_j: f64,
+    /// Work done on the net by the closing mechanism (the drawstring's winch), J.
+    #[serde(default)]
+    pub closing_j: f64,
     /// Closure error relative to E_0: (K + U + D - W - launched) / E_0.
     pub closure_rel: f64,
 }
@@ -56,7 +79,11 @@ pub struct EnergyBudget {
 impl EnergyBudget {
     /// Sum of the stored and dissipated terms less the environment's work, J.
     pub fn accounted_j(&self) -> f64 {
-        self.kinetic_j + self.elastic_threads_j + self.elastic_belts_j + self.damping_j + self.tearing_j + self.brake_j
-            - self.environment_work_j
+        let net = self.kinetic_j + self.elastic_threads_j + self.elastic_belts_j + self.damping_j + self.tearing_j
+            + self.brake_j
+            - self.environment_work_j;
+        // Without a target and a closing mechanism the terms below are +0, which
+        // leaves the sum's bits as they were.
+        net + self.target_kinetic_j + self.contact_elastic_j + self.contact_j + self.friction_j - self.closing_j
     }
 }

@@ -2,6 +2,7 @@
 //! small tracker fed once a step.
 
 pub mod area;
+pub mod capture;
 pub mod energy;
 pub mod working;
 

@@ -1,0 +1,505 @@
+//! Penalty contact of the net's segments (and of lone nodes) with the rigid target,
+//! with Coulomb friction (docs/capture.md).
+//!
+//! # Geometry
+//! The target's surface is the zero set of its signed distance `phi` (m, negative
+//! inside), in body axes: a sphere, a box or a cylinder (its axis on body z). Each
+//! thread segment `a-b` touches the target at its deepest point
+//! `p* = a + s* (b - a)`, where `s*` minimises `phi` along the segment (`phi` of a
+//! convex body is convex, so the minimum is unique: closed form for a sphere,
+//! golden-section search otherwise). Its depth is `delta = -phi(p*)` and its normal
+//! `n = grad phi(p*)`, outward. A node with no segment (a lone point mass) touches
+//! with its own depth. A segment whose ends are outside can be held in its middle:
+//! a target smaller than a mesh cell does not slip through between the nodes.
+//!
+//! # Force (Botta, Sharf and Misra, JGCD 40(2), 2017: penalty normal force with
+//! friction; linear spring-dashpot, Cundall and Strack, Geotechnique 29, 1979)
+//! With the relative velocity `u = v_net(p*) - v_target(p*)`, the net point's
+//! velocity `v_net = (1 - s) v_a + s v_b`:
+//!
+//! ```text
+//! N   = k delta + c ddelta/dt,   ddelta/dt = -u . n,   c = 2 zeta sqrt(k m_eff)
+//! F_t = -u_t min(c_t, mu max(N, 0) / |u_t|),            c_t = 2 sqrt(k m_eff)
+//! F   = N n + F_t   on the net point,  -F on the target at p*
+//! ```
+//!
+//! `k` (N/m) is the stiffness, `zeta` the damping ratio, `mu` the Coulomb
+//! coefficient, `u_t = u - (u . n) n` the slip velocity, and
+//! `1 / m_eff = (1 - s)^2 / m_a + s^2 / m_b + 1 / M` the contact point's effective
+//! mass (the target's rotation left out; a fixed body or node counts as infinite).
+//! A contact bounces with the restitution `exp(-pi zeta / sqrt(1 - zeta^2))` and
+//! lasts `pi / omega_d`, `omega_d = sqrt(k / m_eff) sqrt(1 - zeta^2)`: the normal
+//! force is not clamped at zero, which is what gives those two figures exactly.
+//! Friction is Coulomb's: `mu N` against the slip, regularised below the slip speed
+//! `mu N / c_t` by a critically damped viscous stick, so that a load below
+//! `mu N` holds the point (it creeps at `F / c_t`). The net point's force goes to
+//! `a` and `b` with weights `1 - s*` and `s*`.
+//!
+//! # Energy
+//! The elastic part derives from `U = k delta^2 / 2` (J) per contact; the damping
+//! part (`c ddelta/dt n`) and friction are reported apart, for the energy budget.
+
+use crate::rigid::{MassProperties, RigidBody};
+use glam::{DQuat, DVec3};
+
+/// The target's shape, in body axes.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Shape {
+    /// A sphere of radius r, m.
+    Sphere {
+        /// Radius, m.
+        radius: f64,
+    },
+    /// A box of half extents (m) along the body axes.
+    Box {
+        /// Half extents, m.
+        half_extents: DVec3,
+    },
+    /// A cylinder along body z: radius (m) and half length (m).
+    Cylinder {
+        /// Radius, m.
+        radius: f64,
+        /// Half length, m.
+        half_length: f64,
+    },
+}
+
+impl Shape {
+    /// Signed distance (m, negative inside) and outward unit normal of body point `p`.
+    pub fn distance(&self, p: DVec3) -> (f64, DVec3) {
+        match *self {
+            Shape::Sphere { radius } => {
+                let l = p.length();
+                let n = if l > 0.0 { p / l } else { DVec3::Z };
+                (l - radius, n)
+            }
+            Shape::Box { half_extents } => {
+                let q = p.abs() - half_extents;
+                let sign = DVec3::new(sign(p.x), sign(p.y), sign(p.z));
+                let outside = q.max(DVec3::ZERO);
+                let lo = outside.length();
+                if lo > 0.0 {
+                    (lo, outside * sign / lo)
+                } else {
+                    // Inside: the nearest face.
+                    let i = if q.x >= q.y && q.x >= q.z {
+                        0
+                    } else if q.y >= q.z {
+                        1
+                    } else {
+                        2
+                    };
+                    let mut n = DVec3::ZERO;
+                    n[i] = sign[i];
+                    (q[i], n)
+                }
+            }
+            Shape::Cylinder { radius, half_length } => {
+                let rho = (p.x * p.x + p.y * p.y).sqrt();
+                let radial = if rho > 0.0 { DVec3::new(p.x / rho, p.y / rho, 0.0) } else { DVec3::X };
+                let axial = DVec3::Z * sign(p.z);
+                let (dr, dz) = (rho - radius, p.z.abs() - half_length);
+                if dr > 0.0 && dz > 0.0 {
+                    let l = (dr * dr + dz * dz).sqrt();
+                    (l, (radial * dr + axial * dz) / l)
+                } else if dr > dz {
+                    (dr, radial)
+                } else {
+                    (dz, axial)
+                }
+            }
+        }
+    }
+
+    /// Radius of the smallest sphere about the centre that holds the shape, m.
+    pub fn bounding_radius(&self) -> f64 {
+        match *self {
+            Shape::Sphere { radius } => radius,
+            Shape::Box { half_extents } => half_extents.length(),
+            Shape::Cylinder { radius, half_length } => (radius * radius + half_length * half_length).sqrt(),
+        }
+    }
+
+    /// The smallest area of a cross-section through the centre, m^2 (what a closed
+    /// mouth must be smaller than to hold the target).
+    pub fn smallest_section(&self) -> f64 {
+        match *self {
+            Shape::Sphere { radius } => std::f64::consts::PI * radius * radius,
+            Shape::Box { half_extents: h } => 4.0 * (h.x * h.y).min(h.y * h.z).min(h.x * h.z),
+            Shape::Cylinder { radius, half_length } => {
+                (std::f64::consts::PI * radius * radius).min(4.0 * radius * half_length)
+            }
+        }
+    }
+
+    /// Points of the body (body axes, m) whose share inside the net's hull is the
+    /// enclosed fraction: the centre and 14 points at 3/4 of the way to the surface
+    /// along the axes and the diagonals.
+    pub fn samples(&self) -> Vec<DVec3> {
+        let mut dirs = vec![DVec3::ZERO];
+        for i in 0..3 {
+            for s in [-1.0, 1.0] {
+                let mut d = DVec3::ZERO;
+                d[i] = s;
+                dirs.push(d);
+            }
+        }
+        for x in [-1.0, 1.0] {
+            for y in [-1.0, 1.0] {
+                for z in [-1.0, 1.0] {
+                    dirs.push(DVec3::new(x, y, z));
+                }
+            }
+        }
+        dirs.into_iter()
+            .map(|d| match *self {
+                Shape::Sphere { radius } => d.normalize_or_zero() * (0.75 * radius),
+                Shape::Box { half_extents } => d * half_extents * 0.75,
+                Shape::Cylinder { radius, half_length } => {
+                    let xy = DVec3::new(d.x, d.y, 0.0).normalize_or_zero() * radius;
+                    (xy + DVec3::Z * (d.z * half_length)) * 0.75
+                }
+            })
+            .collect()
+    }
+}
+
+fn sign(x: f64) -> f64 {
+    if x < 0.0 {
+        -1.0
+    } else {
+        1.0
+    }
+}
+
+/// The contact law's constants.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ContactLaw {
+    /// Stiffness k, N/m.
+    pub stiffness: f64,
+    /// Damping ratio zeta.
+    pub damping_ratio: f64,
+    /// Coulomb coefficient mu (static and kinetic).
+    pub friction: f64,
+}
+
+/// The force of one contact on the net point, split in its three parts, N.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct ContactForce {
+    /// Elastic part `k delta n`.
+    pub elastic: DVec3,
+    /// Damping part `c ddelta/dt n`.
+    pub damping: DVec3,
+    /// Friction.
+    pub friction: DVec3,
+}
+
+impl ContactForce {
+    /// The whole force, N.
+    pub fn total(&self) -> DVec3 {
+        self.elastic + self.damping + self.friction
+    }
+}
+
+impl ContactLaw {
+    /// The force on the net point of a contact of depth `delta` (m) and outward
+    /// normal `n`, with relative velocity `u` (m/s, net point less target point)
+    /// and effective mass `m_eff` (kg, finite): the law of the module documentation.
+    ///
+    /// ```
+    /// use glam::DVec3;
+    /// use netcast_core::forces::contact::ContactLaw;
+    /// let law = ContactLaw { stiffness: 100.0, damping_ratio: 0.0, friction: 0.5 };
+    /// // 1 cm deep, sliding along x at 1 m/s: 1 N out, 0.5 N against the slip.
+    /// let f = law.force(0.01, DVec3::Z, DVec3::X, 1.0);
+    /// assert!((f.elastic - DVec3::Z).length() < 1e-12);
+    /// assert!((f.friction + DVec3::X * 0.5).length() < 1e-12);
+    /// ```
+    #[inline]
+    pub fn force(&self, delta: f64, n: DVec3, u: DVec3, m_eff: f64) -> ContactForce {
+        let un = u.dot(n);
+        let root = (self.stiffness * m_eff).sqrt();
+        let elastic = self.stiffness * delta;
+        let damping = -2.0 * self.damping_ratio * root * un;
+        let normal = elastic + damping;
+        let ut = u - n * un;
+        let slip = ut.length();
+        let friction = if self.friction > 0.0 && slip > 0.0 && normal > 0.0 {
+            let stick = 2.0 * root;
+            let cap = self.friction * normal / slip;
+            -ut * stick.min(cap)
+        } else {
+            DVec3::ZERO
+        };
+        ContactForce { elastic: n * elastic, damping: n * damping, friction }
+    }
+}
+
+/// One contact: the net point of segment `a-b` (or lone node `a == b`), N on the net.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ContactPoint {
+    /// First node.
+    pub a: u32,
+    /// Second node (`a` for a lone node).
+    pub b: u32,
+    /// Position of the contact point on the segment, 0 at `a`, 1 at `b`.
+    pub s: f64,
+    /// Depth, m.
+    pub depth: f64,
+    /// The force on the net point, N.
+    pub force: ContactForce,
+}
+
+/// Everything the contact of one flight produces at one state.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct ContactSet {
+    /// The contacts, in link order then lone-node order.
+    pub points: Vec<ContactPoint>,
+    /// Force on the target by part (elastic, damping, friction), N.
+    pub body_force: ContactForce,
+    /// Torque on the target about its centre by part, N m (world frame).
+    pub body_torque: ContactForce,
+    /// Elastic energy of the contacts, J.
+    pub elastic_energy: f64,
+}
+
+impl ContactSet {
+    /// The nodes that carry a contact force, counted once each.
+    pub fn nodes(&self) -> usize {
+        let mut n: Vec<u32> = Vec::with_capacity(2 * self.points.len());
+        for c in &self.points {
+            if c.s < 1.0 {
+                n.push(c.a);
+            }
+            if c.s > 0.0 && c.b != c.a {
+                n.push(c.b);
+            }
+        }
+        n.sort_unstable();
+        n.dedup();
+        n.len()
+    }
+}
+
+/// The target as the contact sees it: shape, pose, velocities and mass.
+#[derive(Clone, Copy, Debug)]
+pub struct TargetPose<'a> {
+    /// Shape.
+    pub shape: &'a Shape,
+    /// Mass properties.
+    pub mass: &'a MassProperties,
+    /// Whether the body is fixed (infinite mass, at rest).
+    pub fixed: bool,
+    /// The body's state: its pose and the velocities the forces use.
+    pub body: &'a RigidBody,
+}
+
+/// Golden-section steps of the deepest-point search on a segment (the interval
+/// shrinks to 0.618^48 ~ 1e-10 of the segment).
+const SEARCH_STEPS: usize = 48;
+
+impl TargetPose<'_> {
+    /// The deepest point of the body-axes segment `pa + s (pb - pa)`: `(s, phi, g)`,
+    /// with `g` the gradient of `phi` there along the segment's normal plane (the
+    /// outward unit normal, but on a ridge a shorter combination of two).
+    fn deepest(&self, pa: DVec3, pb: DVec3) -> (f64, f64, DVec3) {
+        let d = pb - pa;
+        let s = match *self.shape {
+            Shape::Sphere { .. } => {
+                let l2 = d.length_squared();
+                if l2 > 0.0 {
+                    (-pa.dot(d) / l2).clamp(0.0, 1.0)
+                } else {
+                    0.0
+                }
+            }
+            _ => {
+                let f = |s: f64| self.shape.distance(pa + d * s).0;
+                let g = 0.5 * (5f64.sqrt() - 1.0);
+                let (mut lo, mut hi) = (0.0f64, 1.0f64);
+                let (mut x1, mut x2) = (hi - g * (hi - lo), lo + g * (hi - lo));
+                let (mut f1, mut f2) = (f(x1), f(x2));
+                for _ in 0..SEARCH_STEPS {
+                    if f1 <= f2 {
+                        hi = x2;
+                        x2 = x1;
+                        f2 = f1;
+                        x1 = hi - g * (hi - lo);
+                        f1 = f(x1);
+                    } else {
+                        lo = x1;
+                        x1 = x2;
+                        f1 = f2;
+                        x2 = lo + g * (hi - lo);
+                        f2 = f(x2);
+                    }
+                }
+                let mid = 0.5 * (lo + hi);
+                // The minimum may sit at an end (the search only approaches it).
+                [0.0, mid, 1.0].into_iter().fold((0.0, f64::INFINITY), |acc, s| {
+                    let v = f(s);
+                    if v < acc.1 {
+                        (s, v)
+                    } else {
+                        acc
+                    }
+                }).0
+            }
+        };
+        let (phi, n) = self.shape.distance(pa + d * s);
+        // Inside a box or a cylinder, phi has ridges (where two faces are equally
+        // near), and the deepest point of a segment across one sits on the ridge.
+        // The gradient of the depth is then the combination g of the two sides'
+        // normals that is normal to the segment (the stationarity of the
+        // minimum), not either normal: only g makes the force that of the
+        // potential k delta^2 / 2, and keeps it from flipping between the faces.
+        if matches!(self.shape, Shape::Sphere { .. }) || s <= 0.0 || s >= 1.0 {
+            return (s, phi, n);
+        }
+        let eps = 1e-7;
+        let (n0, n1) =
+            (self.shape.distance(pa + d * (s - eps).max(0.0)).1, self.shape.distance(pa + d * (s + eps).min(1.0)).1);
+        let (a0, a1) = (n0.dot(d), n1.dot(d));
+        if n0 != n1 && a0 < 0.0 && a1 > 0.0 {
+            let lambda = a1 / (a1 - a0);
+            let g = n0 * lambda + n1 * (1.0 - lambda);
+            // Opposite faces equally near (a saddle): g vanishes; keep a normal.
+            if g.length_squared() > 1e-24 {
+                return (s, phi, g);
+            }
+        }
+        (s, phi, n)
+    }
+
+    /// The contacts of a net: `links` as (a, b) node pairs, node positions and
+    /// velocities (m, m/s) and inverse masses (1/kg, 0 = fixed) by node index, the
+    /// lone nodes (no segment) after. Far segments are skipped by a bounding-sphere
+    /// test that needs no square root.
+    #[allow(clippy::too_many_arguments)]
+    pub fn contacts(
+        &self,
+        law: &ContactLaw,
+        links: impl Iterator<Item = (u32, u32)>,
+        lone: &[u32],
+        position: impl Fn(usize) -> DVec3,
+        velocity: impl Fn(usize) -> DVec3,
+        inverse_mass: impl Fn(usize) -> f64,
+        out: &mut ContactSet,
+    ) {
+        out.points.clear();
+        out.body_force = ContactForce::default();
+        out.body_torque = ContactForce::default();
+        out.elastic_energy = 0.0;
+        let b = self.body;
+        let r = self.shape.bounding_radius();
+        let reach = 2.0 * r * r;
+        let to_body: DQuat = b.orientation.inverse();
+        let im_body = if self.fixed { 0.0 } else { 1.0 / self.mass.mass };
+        let mut add = |a: u32, bn: u32, xa: DVec3, xb: DVec3| {
+            let (pa, pb) = (to_body * (xa - b.position), to_body * (xb - b.position));
+            if a != bn {
+                // Lipschitz test: phi >= (phi_a + phi_b - l) / 2 along the segment.
+                let l = (pb - pa).length();
+                let (fa, fb) = (self.shape.distance(pa).0, self.shape.distance(pb).0);
+                if fa + fb - l > 0.0 {
+                    return;
+                }
+            }
+            let (s, phi, g) = self.deepest(pa, pb);
+            if phi >= 0.0 {
+                return;
+            }
+            let gl = g.length();
+            let (ia, ib) = (inverse_mass(a as usize), inverse_mass(bn as usize));
+            let inv = if a == bn { ia + im_body } else { (1.0 - s) * (1.0 - s) * ia + s * s * ib + im_body };
+            if inv == 0.0 {
+                return; // nothing here can move
+            }
+            let depth = -phi;
+            let n = b.orientation * (g / gl);
+            let p = xa + (xb - xa) * s;
+            let v_net = if a == bn { velocity(a as usize) } else { velocity(a as usize) * (1.0 - s) + velocity(bn as usize) * s };
+            let v_body = if self.fixed { DVec3::ZERO } else { b.point_velocity(self.mass, p) };
+            // The elastic force k delta g: the gradient of k delta^2 / 2.
+            let f = law.force(depth * gl, n, v_net - v_body, 1.0 / inv);
+            let arm = p - b.position;
+            out.body_force.elastic -= f.elastic;
+            out.body_force.damping -= f.damping;
+            out.body_force.friction -= f.friction;
+            out.body_torque.elastic -= arm.cross(f.elastic);
+            out.body_torque.damping -= arm.cross(f.damping);
+            out.body_torque.friction -= arm.cross(f.friction);
+            out.elastic_energy += 0.5 * law.stiffness * depth * depth;
+            out.points.push(ContactPoint { a, b: bn, s, depth, force: f });
+        };
+        for (a, bn) in links {
+            let (xa, xb) = (position(a as usize), position(bn as usize));
+            let m = (xa + xb) * 0.5 - b.position;
+            // Skip when |m - X| > r + l/2, tested as |m - X|^2 > 2 r^2 + l^2 / 2
+            // (>= (r + l/2)^2).
+            if m.length_squared() > reach + 0.5 * (xb - xa).length_squared() {
+                continue;
+            }
+            add(a, bn, xa, xb);
+        }
+        for &i in lone {
+            let x = position(i as usize);
+            if (x - b.position).length_squared() > r * r {
+                continue;
+            }
+            add(i, i, x, x);
+        }
+    }
+}
+
+/// Adds the contacts' forces to the nodes: `1 - s` of each to `a`, `s` to `b`.
+pub fn add_to_nodes(set: &ContactSet, mut add: impl FnMut(usize, DVec3)) {
+    for c in &set.points {
+        let f = c.force.total();
+        if c.a == c.b {
+            add(c.a as usize, f);
+        } else {
+            add(c.a as usize, f * (1.0 - c.s));
+            add(c.b as usize, f * c.s);
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn distances_of_the_shapes() {
+        let s = Shape::Sphere { radius: 1.0 };
+        assert_eq!(s.distance(DVec3::new(0.0, 2.0, 0.0)), (1.0, DVec3::Y));
+        let b = Shape::Box { half_extents: DVec3::new(1.0, 2.0, 3.0) };
+        assert_eq!(b.distance(DVec3::new(0.0, 0.0, 2.5)), (-0.5, DVec3::Z));
+        assert_eq!(b.distance(DVec3::new(-3.0, 0.0, 0.0)), (2.0, -DVec3::X));
+        let (d, n) = b.distance(DVec3::new(2.0, 3.0, 0.0));
+        assert!((d - 2f64.sqrt()).abs() < 1e-15 && (n - DVec3::new(1.0, 1.0, 0.0).normalize()).length() < 1e-15);
+        let c = Shape::Cylinder { radius: 1.0, half_length: 2.0 };
+        assert_eq!(c.distance(DVec3::new(0.0, 0.5, 0.0)), (-0.5, DVec3::Y));
+        assert_eq!(c.distance(DVec3::new(0.0, 0.0, -2.5)), (0.5, -DVec3::Z));
+    }
+
+    /// The deepest point of a segment across a box's face, found by the search.
+    #[test]
+    fn deepest_point_of_a_segment_across_a_box() {
+        let shape = Shape::Box { half_extents: DVec3::ONE };
+        let mass = MassProperties { mass: 1.0, inertia: DVec3::ONE };
+        let body = RigidBody {
+            position: DVec3::ZERO,
+            velocity: DVec3::ZERO,
+            orientation: DQuat::IDENTITY,
+            momentum_body: DVec3::ZERO,
+        };
+        let t = TargetPose { shape: &shape, mass: &mass, fixed: true, body: &body };
+        // A segment bent over the top face at z = 0.9, from x = -3 to x = 5.
+        let (s, phi, n) = t.deepest(DVec3::new(-3.0, 0.0, 0.9), DVec3::new(5.0, 0.0, 0.9));
+        assert!((phi + 0.1).abs() < 1e-9, "{phi}");
+        assert_eq!(n, DVec3::Z);
+        let x = -3.0 + 8.0 * s;
+        assert!(x.abs() <= 1.0, "{x}");
+    }
+}
