@@ -44,6 +44,9 @@ pub fn run_case(name: &str, scenario: &Scenario, dir: &Path, progress: &(dyn Fn(
     let wall_s = start.elapsed().as_secs_f64();
     let recorder = recorder.finish()?;
     write_pvd(&dir.join("frames.pvd"), &recorder.pvd)?;
+    if !recorder.target_pvd.is_empty() {
+        write_pvd(&dir.join("target.pvd"), &recorder.target_pvd)?;
+    }
     let case = CaseResult {
         name: name.to_string(),
         scenario: scenario.clone(),

@@ -336,6 +336,13 @@ fn time_colour(k: usize, n: usize) -> RGBColor {
     RGBColor(mix(150.0, 8.0), mix(200.0, 29.0), mix(240.0, 88.0))
 }
 
+/// Colour of the target at snapshot `k` of `n`: light to dark orange.
+fn target_colour(k: usize, n: usize) -> RGBColor {
+    let f = if n > 1 { k as f64 / (n - 1) as f64 } else { 1.0 };
+    let mix = |a: f64, b: f64| (a + (b - a) * f) as u8;
+    RGBColor(mix(250.0, 170.0), mix(200.0, 70.0), mix(140.0, 0.0))
+}
+
 /// The thread segments of a snapshot that are out of the mechanism, as point pairs.
 fn segments(topo: &Topology, s: &Snapshot) -> Vec<(DVec3, DVec3, ThreadClass)> {
     let vis = topo.visible(s.released);
@@ -372,6 +379,10 @@ where
         axes(&mut chart, "axial position z (m)", "x (m)", (16, 18), 240)?;
         for (k, s) in case.snapshots.iter().enumerate() {
             let col = time_colour(k, n);
+            let outline = s.target_outline(&case.topology);
+            chart.draw_series(outline.iter().map(|l| {
+                PathElement::new(l.iter().map(|p| (p.z, p.x)).collect::<Vec<_>>(), target_colour(k, n).stroke_width(2))
+            }))?;
             let segs = segments(&case.topology, s);
             chart.draw_series(segs.iter().map(|(a, b, c)| {
                 let style = if *c == ThreadClass::Tether {
@@ -391,6 +402,10 @@ where
         axes(&mut chart, "x (m)", "y (m)", (16, 18), 240)?;
         for (k, s) in case.snapshots.iter().enumerate() {
             let col = time_colour(k, n);
+            let outline = s.target_outline(&case.topology);
+            chart.draw_series(outline.iter().map(|l| {
+                PathElement::new(l.iter().map(|p| (p.x, p.y)).collect::<Vec<_>>(), target_colour(k, n).stroke_width(2))
+            }))?;
             let segs = segments(&case.topology, s);
             chart.draw_series(
                 segs.iter()
@@ -445,6 +460,10 @@ pub fn animation(path: &Path, case: &CaseResult) -> Result<()> {
                     .caption(format!("{}: t = {:.2} s (oblique view, launch axis z up)", case.name, s.t_s), (FONT, 20))
                     .margin(10)
                     .build_cartesian_2d((uc - half)..(uc + half), (vc - half)..(vc + half))?;
+                let outline = s.target_outline(&case.topology);
+                chart.draw_series(outline.iter().map(|l| {
+                    PathElement::new(l.iter().map(|p| project(*p)).collect::<Vec<_>>(), RGBColor(200, 90, 0).stroke_width(2))
+                }))?;
                 let segs = segments(&case.topology, s);
                 chart.draw_series(segs.iter().map(|(a, b, c)| {
                     PathElement::new(vec![project(*a), project(*b)], class_colour(*c).stroke_width(1))

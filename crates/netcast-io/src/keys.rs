@@ -94,6 +94,25 @@ pub const KEYS: &[KeyDoc] = &[
     KeyDoc { key: "integrator.max_energy_error", unit: "-", allowed: "> 0", doc: "Abort when the energy budget's closure error exceeds this fraction of the initial energy." },
     KeyDoc { key: "output.interval", unit: "s", allowed: "> 0", doc: "Interval between time-series rows and output frames." },
     KeyDoc { key: "output.snapshots", unit: "-", allowed: "integer 1..=1000", doc: "Number of equal intervals between net snapshots (snapshots = this + 1)." },
+    KeyDoc { key: "target.shape", unit: "-", allowed: "\"none\", \"sphere\", \"box\", \"cylinder\" (not \"none\" with environment.kind = \"orbit\" or integrator.kind = \"rk4\")", doc: "The rigid target to catch (docs/capture.md): none (today's flight, bit for bit), a solid sphere, box or cylinder (its axis on body z). The other target keys are range-checked whatever the shape. A flight with a target flies alone, not as a lane of a batch." },
+    KeyDoc { key: "target.mass", unit: "kg", allowed: "(0, 1e9]", doc: "Target mass." },
+    KeyDoc { key: "target.radius", unit: "m", allowed: "(0, 1000]", doc: "Radius of a sphere or a cylinder." },
+    KeyDoc { key: "target.half_extents", unit: "m", allowed: "(0, 1000] each", doc: "Half extents of a box along its body axes x, y, z." },
+    KeyDoc { key: "target.length", unit: "m", allowed: "(0, 1000]", doc: "Length of a cylinder along its body z." },
+    KeyDoc { key: "target.position", unit: "m", allowed: "[-1e6, 1e6] each", doc: "Initial position of the target's centre of mass (the launcher is at the origin, the launch axis +z)." },
+    KeyDoc { key: "target.velocity", unit: "m/s", allowed: "[-1e4, 1e4] each", doc: "Initial velocity of the target's centre of mass (ignored when fixed)." },
+    KeyDoc { key: "target.orientation", unit: "deg", allowed: "[-360, 360] each", doc: "Initial orientation as roll, pitch, yaw: yaw about z, then pitch about the new y, then roll about the new x." },
+    KeyDoc { key: "target.angular_velocity", unit: "deg/s", allowed: "[-1e5, 1e5] each", doc: "Initial angular velocity in body axes (the tumble; ignored when fixed)." },
+    KeyDoc { key: "target.inertia", unit: "kg m^2", allowed: "all 0, or each (0, 1e12] and at most the sum of the other two", doc: "Principal moments of inertia on the body axes; [0, 0, 0] takes those of the uniform solid of the shape." },
+    KeyDoc { key: "target.fixed", unit: "-", allowed: "true, false", doc: "An immovable target (for tests): infinite mass, at rest." },
+    KeyDoc { key: "contact.stiffness", unit: "N/m", allowed: "(0, 1e9]", doc: "Penalty stiffness k of one contact (a segment or a lone node against the target); the automatic step also respects it." },
+    KeyDoc { key: "contact.damping_ratio", unit: "-", allowed: "[0, 1)", doc: "Damping ratio zeta of one contact: restitution exp(-pi zeta / sqrt(1 - zeta^2))." },
+    KeyDoc { key: "contact.friction", unit: "-", allowed: "[0, 10]", doc: "Coulomb friction coefficient mu between the net and the target, static and kinetic." },
+    KeyDoc { key: "closing.mechanism", unit: "-", allowed: "\"none\", \"drawstring\"", doc: "Closing of the net's mouth: none, or a drawstring that shortens the natural length of the edge lines (the perimeter). A flight with a closing mechanism flies alone." },
+    KeyDoc { key: "closing.trigger", unit: "-", allowed: "\"time\", \"contact\" (\"contact\" needs a target)", doc: "What starts the closing: the launch or the first contact with the target, plus closing.delay." },
+    KeyDoc { key: "closing.delay", unit: "s", allowed: "[0, 1e4]", doc: "Delay from the trigger to the start of the closing." },
+    KeyDoc { key: "closing.rate", unit: "m/s", allowed: "(0, 1e4]", doc: "Rate at which the drawstring shortens the perimeter's natural length." },
+    KeyDoc { key: "closing.min_fraction", unit: "-", allowed: "(0, 1]", doc: "Shortest perimeter, as a fraction of its natural length: the drawstring stops there." },
 ];
 
 /// The documentation of a key (an array element `pilots.mass.2` finds `pilots.mass`).
@@ -182,7 +201,8 @@ pub fn markdown_reference() -> String {
          file, line, column and key.\n\n\
          The shipped examples in `scenarios/` include `paper.toml` (the reference, both \
          controls on), `net-30x30.toml` (a finer 30 x 30 mesh) and `strong-brake.toml` \
-         (a 5 N brake over a wider window).\n\n\
+         (a 5 N brake over a wider window), and `capture-sphere.toml` and \
+         `capture-tumbling-box.toml` (a target caught and closed, docs/capture.md).\n\n\
          | key | unit | default | allowed | meaning |\n| --- | --- | --- | --- | --- |\n",
     );
     for d in KEYS {

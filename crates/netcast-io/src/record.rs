@@ -3,8 +3,9 @@
 //! progress.
 
 use crate::error::{Error, Result};
-use crate::writers::{write_vtp, PvdEntry};
-use glam::DVec3;
+use crate::writers::{write_outline_vtp, write_vtp, PvdEntry};
+use glam::{DQuat, DVec3};
+use netcast_core::forces::contact::Shape;
 use netcast_core::model::NodeKind;
 use netcast_core::sim::Frame;
 use netcast_core::{Model, Observer, ThreadClass};
@@ -28,6 +29,8 @@ pub struct Topology {
     pub tether: Vec<usize>,
     /// Design area, m^2.
     pub design_area: f64,
+    /// The target's shape (None without a target).
+    pub target: Option<Shape>,
 }
 
 impl Topology {
@@ -41,6 +44,7 @@ impl Topology {
             net_and_pilots: model.pilots[3] + 1,
             tether: model.tether.as_ref().map_or_else(Vec::new, |t| t.nodes.iter().map(|&n| n as usize).collect()),
             design_area: model.design_area,
+            target: model.target.as_ref().map(|t| t.shape),
         }
     }
 
@@ -68,6 +72,20 @@ pub struct Snapshot {
     pub released: usize,
     /// Every node's position, m.
     pub position: Vec<DVec3>,
+    /// The target's pose: centre (m) and orientation (None without a target).
+    pub target: Option<(DVec3, DQuat)>,
+}
+
+impl Snapshot {
+    /// The target's outline in the world frame, as polylines (m); empty without a target.
+    pub fn target_outline(&self, topo: &Topology) -> Vec<Vec<DVec3>> {
+        match (&topo.target, self.target) {
+            (Some(shape), Some((x, q))) => {
+                shape.wireframe().into_iter().map(|l| l.into_iter().map(|p| x + q * p).collect()).collect()
+            }
+            _ => Vec::new(),
+        }
+    }
 }
 
 /// Watches a run: ParaView frames, snapshots, animation frames and progress.
@@ -84,6 +102,8 @@ pub struct Recorder<'a> {
     pub animation: Vec<Snapshot>,
     /// Collection entries of the ParaView frames written.
     pub pvd: Vec<PvdEntry>,
+    /// Collection entries of the target's ParaView frames (`target.pvd`).
+    pub target_pvd: Vec<PvdEntry>,
     error: Option<Error>,
 }
 
@@ -101,6 +121,7 @@ impl<'a> Recorder<'a> {
             snapshots: Vec::new(),
             animation: Vec::new(),
             pvd: Vec::new(),
+            target_pvd: Vec::new(),
             error: None,
         })
     }
@@ -124,6 +145,7 @@ impl Observer for Recorder<'_> {
             index,
             released: f.state.payout[0].released,
             position: f.state.position.clone(),
+            target: f.state.target.first().map(|t| (t.body.position, t.body.orientation)),
         };
         if let Some(k) = f.snapshot {
             self.snapshots.push(snap(k));
@@ -136,6 +158,14 @@ impl Observer for Recorder<'_> {
             if self.error.is_none() {
                 let path = self.dir.join(&file);
                 let tensions: Vec<f64> = f.evaluation.tension.clone();
+                let outline = snap(self.row).target_outline(&self.topology);
+                if !outline.is_empty() {
+                    let file = format!("vtk/target_{:05}.vtp", self.row);
+                    if let Err(e) = write_outline_vtp(&self.dir.join(&file), &outline) {
+                        self.error = Some(e);
+                    }
+                    self.target_pvd.push(PvdEntry { t_s: f.state.time, file });
+                }
                 if let Err(e) = write_vtp(
                     &path,
                     &self.topology,

@@ -289,6 +289,37 @@ pub fn write_vtp(
     std::fs::write(path, s).map_err(|e| Error::write(path, e))
 }
 
+/// Writes one ParaView frame of the target: its outline as polylines (m), a
+/// series of its own (`target.pvd`) beside the net's.
+pub fn write_outline_vtp(path: &Path, lines: &[Vec<DVec3>]) -> Result<()> {
+    let points: usize = lines.iter().map(Vec::len).sum();
+    let mut s = String::with_capacity(64 * points + 512);
+    let _ = writeln!(s, "<?xml version=\"1.0\"?>");
+    let _ = writeln!(s, "<VTKFile type=\"PolyData\" version=\"0.1\" byte_order=\"LittleEndian\">");
+    let _ = writeln!(s, "<PolyData>");
+    let _ = writeln!(s, "<Piece NumberOfPoints=\"{points}\" NumberOfLines=\"{}\">", lines.len());
+    let _ = writeln!(s, "<Points>\n<DataArray type=\"Float64\" NumberOfComponents=\"3\" format=\"ascii\">");
+    for p in lines.iter().flatten() {
+        let _ = writeln!(s, "{} {} {}", p.x, p.y, p.z);
+    }
+    let _ = writeln!(s, "</DataArray>\n</Points>");
+    let _ = writeln!(s, "<Lines>\n<DataArray type=\"Int32\" Name=\"connectivity\" format=\"ascii\">");
+    let mut next = 0;
+    for l in lines {
+        let ids: Vec<String> = (next..next + l.len()).map(|i| i.to_string()).collect();
+        let _ = writeln!(s, "{}", ids.join(" "));
+        next += l.len();
+    }
+    let _ = writeln!(s, "</DataArray>\n<DataArray type=\"Int32\" Name=\"offsets\" format=\"ascii\">");
+    let mut end = 0;
+    for l in lines {
+        end += l.len();
+        let _ = writeln!(s, "{end}");
+    }
+    let _ = writeln!(s, "</DataArray>\n</Lines>\n</Piece>\n</PolyData>\n</VTKFile>");
+    std::fs::write(path, s).map_err(|e| Error::write(path, e))
+}
+
 /// One entry of the ParaView collection.
 #[derive(Clone, Debug)]
 pub struct PvdEntry {

@@ -132,6 +132,49 @@ impl Shape {
         }
     }
 
+    /// Outline of the shape as polylines in body axes, m (for drawing): a box's 12
+    /// edges; a sphere's three great circles; a cylinder's two end circles and
+    /// four lines along it.
+    pub fn wireframe(&self) -> Vec<Vec<DVec3>> {
+        let circle = |r: f64, f: &dyn Fn(f64, f64) -> DVec3| -> Vec<DVec3> {
+            (0..=48).map(|k| {
+                let a = k as f64 / 48.0 * std::f64::consts::TAU;
+                f(r * a.cos(), r * a.sin())
+            }).collect()
+        };
+        match *self {
+            Shape::Sphere { radius } => vec![
+                circle(radius, &|u, v| DVec3::new(u, v, 0.0)),
+                circle(radius, &|u, v| DVec3::new(u, 0.0, v)),
+                circle(radius, &|u, v| DVec3::new(0.0, u, v)),
+            ],
+            Shape::Box { half_extents: h } => {
+                let corner = |i: usize| DVec3::new(
+                    if i & 1 == 0 { -h.x } else { h.x },
+                    if i & 2 == 0 { -h.y } else { h.y },
+                    if i & 4 == 0 { -h.z } else { h.z },
+                );
+                let mut lines = Vec::new();
+                for i in 0..8 {
+                    for bit in [1, 2, 4] {
+                        if i & bit == 0 {
+                            lines.push(vec![corner(i), corner(i | bit)]);
+                        }
+                    }
+                }
+                lines
+            }
+            Shape::Cylinder { radius, half_length } => {
+                let mut lines: Vec<Vec<DVec3>> =
+                    [-half_length, half_length].iter().map(|&z| circle(radius, &|u, v| DVec3::new(u, v, z))).collect();
+                for (x, y) in [(radius, 0.0), (0.0, radius), (-radius, 0.0), (0.0, -radius)] {
+                    lines.push(vec![DVec3::new(x, y, -half_length), DVec3::new(x, y, half_length)]);
+                }
+                lines
+            }
+        }
+    }
+
     /// Points of the body (body axes, m) whose share inside the net's hull is the
     /// enclosed fraction: the centre and 14 points at 3/4 of the way to the surface
     /// along the axes and the diagonals.
