@@ -21,9 +21,9 @@
 
 use crate::forces::brake::BrakeLaw;
 use crate::forces::contact::{ContactLaw, Shape};
-use crate::rigid::{MassProperties, RigidBody};
 use crate::forces::tear_belt::BeltLengths;
 use crate::lane::{v3_from_lanes, Real};
+use crate::rigid::{MassProperties, RigidBody};
 use crate::scenario::{BeltLaw, ClosingMechanism, ClosingTrigger, Material, Scenario, TargetShape, PILOT_COUNT};
 use glam::{DQuat, DVec3};
 
@@ -261,7 +261,14 @@ pub struct TargetModel {
 impl TargetModel {
     /// A target of `shape` and `mass` (kg) with the inertia of a uniform solid
     /// (or `inertia`, kg m^2, when given), at `initial`.
-    pub fn new(shape: Shape, mass: f64, inertia: Option<DVec3>, fixed: bool, initial: RigidBody, law: ContactLaw) -> Self {
+    pub fn new(
+        shape: Shape,
+        mass: f64,
+        inertia: Option<DVec3>,
+        fixed: bool,
+        initial: RigidBody,
+        law: ContactLaw,
+    ) -> Self {
         let inertia = inertia.unwrap_or_else(|| solid_inertia(&shape, mass));
         TargetModel {
             shape,
@@ -297,7 +304,11 @@ impl TargetModel {
                 orientation,
                 momentum_body: DVec3::ZERO,
             },
-            ContactLaw { stiffness: s.contact.stiffness, damping_ratio: s.contact.damping_ratio, friction: s.contact.friction },
+            ContactLaw {
+                stiffness: s.contact.stiffness,
+                damping_ratio: s.contact.damping_ratio,
+                friction: s.contact.friction,
+            },
         );
         if s.environment.kind == crate::scenario::EnvironmentKind::Ground && !t.fixed {
             let g = DVec3::from_array(s.environment.gravity_direction).normalize();

@@ -125,7 +125,7 @@ impl RigidBody {
         self.momentum_body[j] = c * pj + s * pk;
         self.momentum_body[k] = -s * pj + c * pk;
         let axis = [DVec3::X, DVec3::Y, DVec3::Z][i];
-        self.orientation = self.orientation * DQuat::from_axis_angle(axis, theta);
+        self.orientation *= DQuat::from_axis_angle(axis, theta);
     }
 }
 

@@ -681,7 +681,8 @@ impl<R: Real> Simulation<R> {
     /// target (its kicks' shares), and of the environment on the target.
     fn contact_work(&mut self, q: f64) {
         let (v0, v1) = (&self.previous_velocity, &self.state.velocity);
-        let (mut damping, mut friction, mut environment) = (self.dissipation.contact, self.dissipation.friction, self.dissipation.environment_work);
+        let (mut damping, mut friction, mut environment) =
+            (self.dissipation.contact, self.dissipation.friction, self.dissipation.environment_work);
         for k in 0..R::LANES {
             let (mut wd, mut wf) = (0.0, 0.0);
             for set in [&self.previous.target[k].contact, &self.current.target[k].contact] {
@@ -737,9 +738,12 @@ impl<R: Real> Simulation<R> {
         let mut work = 0.0;
         for (&l, &l0) in c.links.iter().zip(&c.rest_length) {
             let l = l as usize;
-            let length = (self.state.position[links.b[l] as usize].lane(k) - self.state.position[links.a[l] as usize].lane(k)).length();
+            let length = (self.state.position[links.b[l] as usize].lane(k)
+                - self.state.position[links.a[l] as usize].lane(k))
+            .length();
             let new = l0 * f;
-            work += elastic_energy(length, new, links.stiffness[l]) - elastic_energy(length, links.rest_length[l], links.stiffness[l]);
+            work += elastic_energy(length, new, links.stiffness[l])
+                - elastic_energy(length, links.rest_length[l], links.stiffness[l]);
             links.rest_length[l] = new;
         }
         let d = &mut self.dissipation.closing;
@@ -925,7 +929,11 @@ impl<R: Real> Simulation<R> {
                     tearing_j: d.belt_work.lane(k) - ub.lane(k),
                     brake_j: d.brake.lane(k),
                     environment_work_j: d.environment_work.lane(k),
-                    target_kinetic_j: self.model.target.as_ref().map_or(0.0, |t| self.state.target[k].body.kinetic_energy(&t.mass)),
+                    target_kinetic_j: self
+                        .model
+                        .target
+                        .as_ref()
+                        .map_or(0.0, |t| self.state.target[k].body.kinetic_energy(&t.mass)),
                     contact_elastic_j: self.current.target.get(k).map_or(0.0, |t| t.contact.elastic_energy),
                     contact_j: d.contact.lane(k),
                     friction_j: d.friction.lane(k),

@@ -96,9 +96,10 @@ impl<R: Real> State<R> {
             target: model.target.as_ref().map_or_else(Vec::new, |t| {
                 vec![TargetState { body: t.initial, trial: t.initial, work: [0.0; 3] }; R::LANES]
             }),
-            closing: model.closing.as_ref().map_or_else(Vec::new, |_| {
-                vec![ClosingState { started: None, fraction: 1.0 }; R::LANES]
-            }),
+            closing: model
+                .closing
+                .as_ref()
+                .map_or_else(Vec::new, |_| vec![ClosingState { started: None, fraction: 1.0 }; R::LANES]),
         }
     }
 

@@ -307,8 +307,7 @@ fn energy_budget_closes_in_both_capture_scenarios() {
 /// flight of the net without a target.
 #[test]
 fn a_missed_target_leaves_the_flight_bit_identical() {
-    let mut alone = Scenario::default();
-    alone.duration = 1.0;
+    let alone = Scenario { duration: 1.0, ..Scenario::default() };
     let mut with = alone.clone();
     with.target.shape = TargetShape::Sphere;
     with.target.position = [60.0, 0.0, 12.0];

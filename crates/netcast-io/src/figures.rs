@@ -462,7 +462,10 @@ pub fn animation(path: &Path, case: &CaseResult) -> Result<()> {
                     .build_cartesian_2d((uc - half)..(uc + half), (vc - half)..(vc + half))?;
                 let outline = s.target_outline(&case.topology);
                 chart.draw_series(outline.iter().map(|l| {
-                    PathElement::new(l.iter().map(|p| project(*p)).collect::<Vec<_>>(), RGBColor(200, 90, 0).stroke_width(2))
+                    PathElement::new(
+                        l.iter().map(|p| project(*p)).collect::<Vec<_>>(),
+                        RGBColor(200, 90, 0).stroke_width(2),
+                    )
                 }))?;
                 let segs = segments(&case.topology, s);
                 chart.draw_series(segs.iter().map(|(a, b, c)| {

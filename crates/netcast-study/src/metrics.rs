@@ -59,6 +59,9 @@ fn template() -> &'static Value {
         s.net.nodes_per_edge = 2;
         s.tether.length = s.tether.segment_length;
         s.duration = 1e-5;
+        // A target far away, so that the capture keys are in the template too.
+        s.target.shape = netcast_core::scenario::TargetShape::Sphere;
+        s.target.position = [0.0, 0.0, 1e3];
         let out = Simulation::new(&s).and_then(|sim| sim.run()).expect("a tiny run always works");
         serde_json::to_value(&out.summary).expect("a summary serialises")
     })
@@ -91,6 +94,8 @@ mod tests {
         assert!(check("max_tension_n").is_ok());
         assert!(check("max_tension_n.tether").is_ok());
         assert!(check("energy.closure_rel").is_ok());
+        assert!(check("capture.captured").is_ok());
+        assert!(check("capture.quality").is_ok());
         let e = check("efective_time_s").unwrap_err();
         assert!(e.contains("effective_time_s"), "{e}");
         assert!(check("integrator").is_err()); // a string

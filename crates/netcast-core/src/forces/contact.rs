@@ -137,10 +137,12 @@ impl Shape {
     /// four lines along it.
     pub fn wireframe(&self) -> Vec<Vec<DVec3>> {
         let circle = |r: f64, f: &dyn Fn(f64, f64) -> DVec3| -> Vec<DVec3> {
-            (0..=48).map(|k| {
-                let a = k as f64 / 48.0 * std::f64::consts::TAU;
-                f(r * a.cos(), r * a.sin())
-            }).collect()
+            (0..=48)
+                .map(|k| {
+                    let a = k as f64 / 48.0 * std::f64::consts::TAU;
+                    f(r * a.cos(), r * a.sin())
+                })
+                .collect()
         };
         match *self {
             Shape::Sphere { radius } => vec![
@@ -149,11 +151,13 @@ impl Shape {
                 circle(radius, &|u, v| DVec3::new(0.0, u, v)),
             ],
             Shape::Box { half_extents: h } => {
-                let corner = |i: usize| DVec3::new(
-                    if i & 1 == 0 { -h.x } else { h.x },
-                    if i & 2 == 0 { -h.y } else { h.y },
-                    if i & 4 == 0 { -h.z } else { h.z },
-                );
+                let corner = |i: usize| {
+                    DVec3::new(
+                        if i & 1 == 0 { -h.x } else { h.x },
+                        if i & 2 == 0 { -h.y } else { h.y },
+                        if i & 4 == 0 { -h.z } else { h.z },
+                    )
+                };
                 let mut lines = Vec::new();
                 for i in 0..8 {
                     for bit in [1, 2, 4] {
@@ -379,14 +383,17 @@ impl TargetPose<'_> {
                 }
                 let mid = 0.5 * (lo + hi);
                 // The minimum may sit at an end (the search only approaches it).
-                [0.0, mid, 1.0].into_iter().fold((0.0, f64::INFINITY), |acc, s| {
-                    let v = f(s);
-                    if v < acc.1 {
-                        (s, v)
-                    } else {
-                        acc
-                    }
-                }).0
+                [0.0, mid, 1.0]
+                    .into_iter()
+                    .fold((0.0, f64::INFINITY), |acc, s| {
+                        let v = f(s);
+                        if v < acc.1 {
+                            (s, v)
+                        } else {
+                            acc
+                        }
+                    })
+                    .0
             }
         };
         let (phi, n) = self.shape.distance(pa + d * s);
@@ -461,7 +468,11 @@ impl TargetPose<'_> {
             let depth = -phi;
             let n = b.orientation * (g / gl);
             let p = xa + (xb - xa) * s;
-            let v_net = if a == bn { velocity(a as usize) } else { velocity(a as usize) * (1.0 - s) + velocity(bn as usize) * s };
+            let v_net = if a == bn {
+                velocity(a as usize)
+            } else {
+                velocity(a as usize) * (1.0 - s) + velocity(bn as usize) * s
+            };
             let v_body = if self.fixed { DVec3::ZERO } else { b.point_velocity(self.mass, p) };
             // The elastic force k delta g: the gradient of k delta^2 / 2.
             let f = law.force(depth * gl, n, v_net - v_body, 1.0 / inv);

@@ -366,8 +366,12 @@ impl<R: Real> ForceModel<'_, R> {
             // The target's contact, lane by lane with the one law at f64 (a flight
             // with a target flies alone: crate::batch).
             for k in 0..R::LANES {
-                let pose =
-                    contact::TargetPose { shape: &t.shape, mass: &t.mass, fixed: t.fixed, body: &state.target[k].trial };
+                let pose = contact::TargetPose {
+                    shape: &t.shape,
+                    mass: &t.mass,
+                    fixed: t.fixed,
+                    body: &state.target[k].trial,
+                };
                 let tf = &mut out.target[k];
                 pose.contacts(
                     &t.law,

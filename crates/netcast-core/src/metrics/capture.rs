@@ -124,7 +124,12 @@ mod tests {
 
     #[test]
     fn ring_area_of_a_square_in_any_plane() {
-        let sq = [DVec3::new(0.0, 0.0, 0.0), DVec3::new(2.0, 0.0, 0.0), DVec3::new(2.0, 0.0, 2.0), DVec3::new(0.0, 0.0, 2.0)];
+        let sq = [
+            DVec3::new(0.0, 0.0, 0.0),
+            DVec3::new(2.0, 0.0, 0.0),
+            DVec3::new(2.0, 0.0, 2.0),
+            DVec3::new(0.0, 0.0, 2.0),
+        ];
         assert!((ring_area(&sq) - 4.0).abs() < 1e-12);
     }
 }

@@ -79,7 +79,11 @@ pub struct EnergyBudget {
 impl EnergyBudget {
     /// Sum of the stored and dissipated terms less the environment's work, J.
     pub fn accounted_j(&self) -> f64 {
-        let net = self.kinetic_j + self.elastic_threads_j + self.elastic_belts_j + self.damping_j + self.tearing_j
+        let net = self.kinetic_j
+            + self.elastic_threads_j
+            + self.elastic_belts_j
+            + self.damping_j
+            + self.tearing_j
             + self.brake_j
             - self.environment_work_j;
         // Without a target and a closing mechanism the terms below are +0, which

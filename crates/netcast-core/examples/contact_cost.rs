@@ -1,0 +1,68 @@
+//! The cost of the target's contact within a step (docs/performance.md, "Contact").
+//!
+//! Flies `scenarios/capture-sphere.toml` (the reference net) and, at a time before
+//! the catch (the broad phase alone) and at times during it, measures the median
+//! of 7 rounds of 2000 steps and of 2000 contact passes
+//! (`TargetPose::contacts`, the whole of the contact's work in a force
+//! evaluation) at the same state.
+//!
+//! ```text
+//! cargo run --release -p netcast-core --example contact_cost
+//! ```
+
+use netcast_core::forces::contact::{ContactSet, TargetPose};
+use netcast_core::{Scenario, Simulation};
+use std::time::Instant;
+
+fn median(mut v: Vec<f64>) -> f64 {
+    v.sort_by(f64::total_cmp);
+    v[v.len() / 2]
+}
+
+fn main() {
+    let path = concat!(env!("CARGO_MANIFEST_DIR"), "/../../scenarios/capture-sphere.toml");
+    let s: Scenario = toml::from_str(&std::fs::read_to_string(path).unwrap()).unwrap();
+    let mut sim = Simulation::new(&s).unwrap();
+    let n = 2000;
+    println!("time s  contacts  step us  contact us  contact share");
+    for t in [0.5, 1.2, 2.5, 3.6] {
+        while sim.state().time < t {
+            sim.step().unwrap();
+        }
+        let (mut steps, mut passes) = (Vec::new(), Vec::new());
+        let mut set = ContactSet::default();
+        for _ in 0..7 {
+            let start = Instant::now();
+            for _ in 0..n {
+                sim.step().unwrap();
+            }
+            steps.push(start.elapsed().as_secs_f64() / n as f64);
+            let (model, st) = (sim.model(), sim.state());
+            let t = model.target.as_ref().unwrap();
+            let links = &model.links;
+            let pose = TargetPose { shape: &t.shape, mass: &t.mass, fixed: t.fixed, body: &st.target[0].trial };
+            let start = Instant::now();
+            for _ in 0..n {
+                pose.contacts(
+                    &t.law,
+                    (0..links.len()).map(|l| (links.a[l], links.b[l])),
+                    &t.lone,
+                    |i| st.position[i],
+                    |i| st.velocity[i],
+                    |i| st.inverse_mass[i],
+                    &mut set,
+                );
+            }
+            passes.push(start.elapsed().as_secs_f64() / n as f64);
+        }
+        let (step, pass) = (median(steps), median(passes));
+        println!(
+            "{:6.2}  {:8}  {:7.2}  {:10.2}  {:12.1} %",
+            sim.state().time,
+            set.points.len(),
+            step * 1e6,
+            pass * 1e6,
+            100.0 * pass / step
+        );
+    }
+}
