@@ -1,8 +1,8 @@
 //! The cost of the target's contact within a step (docs/performance.md, "Contact").
 //!
 //! Flies `scenarios/capture-sphere.toml` (the reference net) and, at a time before
-//! the catch (the broad phase alone) and at times during it, measures the median
-//! of 7 rounds of 2000 steps and of 2000 contact passes
+//! the catch (the broad phase alone) and at times during it, measures 41 rounds
+//! of 200 steps and of 200 contact passes
 //! (`TargetPose::contacts`, the whole of the contact's work in a force
 //! evaluation) at the same state.
 //!
@@ -23,29 +23,31 @@ fn main() {
     let path = concat!(env!("CARGO_MANIFEST_DIR"), "/../../scenarios/capture-sphere.toml");
     let s: Scenario = toml::from_str(&std::fs::read_to_string(path).unwrap()).unwrap();
     let mut sim = Simulation::new(&s).unwrap();
-    let n = 2000;
+    let n = 200;
     println!("time s  contacts  step us  contact us  contact share");
     for t in [0.5, 1.2, 2.5, 3.6] {
         while sim.state().time < t {
             sim.step().unwrap();
         }
-        let (mut steps, mut passes) = (Vec::new(), Vec::new());
+        // Rounds of steps and of contact passes, interleaved, so that a change of
+        // the machine's load falls on both; the share is the median of the rounds'.
+        let (mut steps, mut passes, mut shares) = (Vec::new(), Vec::new(), Vec::new());
         let mut set = ContactSet::default();
-        for _ in 0..7 {
+        for _ in 0..41 {
             let start = Instant::now();
             for _ in 0..n {
                 sim.step().unwrap();
             }
-            steps.push(start.elapsed().as_secs_f64() / n as f64);
+            let step = start.elapsed().as_secs_f64() / n as f64;
             let (model, st) = (sim.model(), sim.state());
             let t = model.target.as_ref().unwrap();
-            let links = &model.links;
             let pose = TargetPose { shape: &t.shape, mass: &t.mass, fixed: t.fixed, body: &st.target[0].trial };
             let start = Instant::now();
             for _ in 0..n {
                 pose.contacts(
                     &t.law,
-                    (0..links.len()).map(|l| (links.a[l], links.b[l])),
+                    &t.segments,
+                    &t.segment_nodes,
                     &t.lone,
                     |i| st.position[i],
                     |i| st.velocity[i],
@@ -53,7 +55,10 @@ fn main() {
                     &mut set,
                 );
             }
-            passes.push(start.elapsed().as_secs_f64() / n as f64);
+            let pass = start.elapsed().as_secs_f64() / n as f64;
+            steps.push(step);
+            passes.push(pass);
+            shares.push(pass / step);
         }
         let (step, pass) = (median(steps), median(passes));
         println!(
@@ -62,7 +67,7 @@ fn main() {
             set.points.len(),
             step * 1e6,
             pass * 1e6,
-            100.0 * pass / step
+            100.0 * median(shares)
         );
     }
 }

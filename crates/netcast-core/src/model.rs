@@ -252,6 +252,11 @@ pub struct TargetModel {
     pub initial: RigidBody,
     /// The contact law.
     pub law: ContactLaw,
+    /// The segments that touch the target: every link but the tether's (which
+    /// trails behind the net, and whose stored part sits in the launcher).
+    pub segments: Vec<(u32, u32)>,
+    /// The end nodes of those segments, each once.
+    pub segment_nodes: Vec<u32>,
     /// The nodes with no segment: they touch the target with their own depth.
     pub lone: Vec<u32>,
     /// The environment's force on the target: its weight `M g` on the ground, N.
@@ -276,6 +281,8 @@ impl TargetModel {
             fixed,
             initial,
             law,
+            segments: Vec::new(),
+            segment_nodes: Vec::new(),
             lone: Vec::new(),
             weight: DVec3::ZERO,
         }
@@ -665,13 +672,23 @@ impl Model {
         self
     }
 
-    /// This model with a target: the nodes that no segment joins touch it alone.
+    /// This model with a target: its segments are every link but the tether's, and
+    /// the nodes that no link joins touch it alone.
     pub fn with_target(mut self, mut target: TargetModel) -> Model {
         let mut joined = vec![false; self.node_count];
+        let mut ends = vec![false; self.node_count];
+        target.segments.clear();
         for l in 0..self.links.len() {
-            joined[self.links.a[l] as usize] = true;
-            joined[self.links.b[l] as usize] = true;
+            let (a, b) = (self.links.a[l], self.links.b[l]);
+            joined[a as usize] = true;
+            joined[b as usize] = true;
+            if self.links.class[l] != ThreadClass::Tether {
+                target.segments.push((a, b));
+                ends[a as usize] = true;
+                ends[b as usize] = true;
+            }
         }
+        target.segment_nodes = (0..self.node_count).filter(|&i| ends[i]).map(|i| i as u32).collect();
         target.lone = (0..self.node_count).filter(|&i| !joined[i]).map(|i| i as u32).collect();
         self.target = Some(target);
         self
@@ -807,9 +824,9 @@ impl Model {
     /// stick damping `2 sqrt(k m)`.
     pub fn contact_step(&self, t: &TargetModel) -> f64 {
         let mut degree = vec![0u32; self.node_count];
-        for l in 0..self.links.len() {
-            degree[self.links.a[l] as usize] += 1;
-            degree[self.links.b[l] as usize] += 1;
+        for &(a, b) in &t.segments {
+            degree[a as usize] += 1;
+            degree[b as usize] += 1;
         }
         for &i in &t.lone {
             degree[i as usize] += 1;

@@ -12,7 +12,7 @@
 
 use crate::forces::environment::{Environment, Vacuum};
 use crate::forces::tear_belt::{belt_elastic_energy, belt_status, BeltStatus};
-use crate::forces::thread::elastic_energy;
+use crate::forces::thread::{elastic_energy, segment_tension};
 use crate::forces::{Evaluation, ForceModel};
 use crate::integrate::rk4::RungeKutta4;
 use crate::integrate::verlet::VelocityVerlet;
@@ -303,6 +303,8 @@ struct CaptureTracker {
     /// The centre of mass of the net's sheet (mesh nodes and C, not the pilot
     /// masses, which swing about it) less the target's centre at each output row.
     separation: Vec<(f64, DVec3)>,
+    /// A buffer for counting the nodes in contact.
+    scratch: Vec<u32>,
     first_contact: Option<f64>,
     max_force: f64,
     max_nodes: usize,
@@ -711,44 +713,61 @@ impl<R: Real> Simulation<R> {
                 c.first_contact = Some(self.state.time);
             }
             c.max_force = c.max_force.max(tf.contact.body_force.total().length());
-            c.max_nodes = c.max_nodes.max(tf.contact.nodes());
+            c.max_nodes = c.max_nodes.max(tf.contact.nodes_with(&mut c.scratch));
         }
     }
 
     /// The drawstring: once its trigger and delay have passed, it shortens the edge
     /// lines' natural length at fixed positions; the jump of their elastic energy
-    /// is the work it does. Returns whether it changed anything (the forces are then
-    /// evaluated again).
-    fn close(&mut self, k: usize) -> bool {
-        let Some(c) = &self.model.closing else { return false };
+    /// is the work it does. The edge lines' forces in the evaluation at the
+    /// committed state are brought to the new length; nothing else changes.
+    fn close(&mut self, k: usize) {
+        let Some(c) = &self.model.closing else { return };
         let time = self.state.time;
         let start = match c.trigger {
             ClosingTrigger::Time => Some(c.delay),
             ClosingTrigger::Contact => self.capture[k].first_contact.map(|t| t + c.delay),
         };
-        let Some(start) = start.filter(|&s| time >= s) else { return false };
+        let Some(start) = start.filter(|&s| time >= s) else { return };
         let cs = &mut self.state.closing[k];
         cs.started.get_or_insert(start);
         let f = c.fraction(time - start);
         if f == cs.fraction {
-            return false;
+            return;
         }
         cs.fraction = f;
         let links = &mut self.model.links;
+        let (x, v, e) = (&self.state.position, &self.state.velocity, &mut self.current);
         let mut work = 0.0;
         for (&l, &l0) in c.links.iter().zip(&c.rest_length) {
             let l = l as usize;
-            let length = (self.state.position[links.b[l] as usize].lane(k)
-                - self.state.position[links.a[l] as usize].lane(k))
-            .length();
-            let new = l0 * f;
-            work += elastic_energy(length, new, links.stiffness[l])
-                - elastic_energy(length, links.rest_length[l], links.stiffness[l]);
+            let (a, b) = (links.a[l] as usize, links.b[l] as usize);
+            let (xa, xb, va, vb) = (x[a].lane(k), x[b].lane(k), v[a].lane(k), v[b].lane(k));
+            let (old, new) = (links.rest_length[l], l0 * f);
+            let length = (xb - xa).length();
+            let (kl, cl) = (links.stiffness[l], links.damping[l]);
+            work += elastic_energy(length, new, kl) - elastic_energy(length, old, kl);
+            // Only these links' forces change: add the difference of their law at
+            // the new and the old natural length (at the committed velocities).
+            let t0 = segment_tension::<f64>(xa, xb, va, vb, old, kl, cl);
+            let t1 = segment_tension::<f64>(xa, xb, va, vb, new, kl, cl);
+            let df = t1.direction * t1.tension - t0.direction * t0.tension;
+            let dd = t1.direction * t1.damping_tension - t0.direction * t0.damping_tension;
+            for (i, sign) in [(a, 1.0), (b, -1.0)] {
+                let (mut fi, mut di) = (e.force[i], e.damping_force[i]);
+                fi.set_lane(k, fi.lane(k) + df * sign);
+                di.set_lane(k, di.lane(k) + dd * sign);
+                (e.force[i], e.damping_force[i]) = (fi, di);
+            }
+            let mut t = e.tension[l];
+            t.set_lane(k, t.lane(k) + (t1.tension - t0.tension));
+            e.tension[l] = t;
+            let m = &mut e.max_tension[ThreadClass::Edge as usize];
+            m.set_lane(k, m.lane(k).max(t.lane(k)));
             links.rest_length[l] = new;
         }
         let d = &mut self.dissipation.closing;
         d.set_lane(k, d.lane(k) + work);
-        true
     }
 
     /// The serial end of a step: the belts' history, the payout, the pilots' firing
@@ -801,8 +820,8 @@ impl<R: Real> Simulation<R> {
                     *released = true;
                 }
             }
-            if self.model.closing.is_some() && self.close(k) {
-                *released = true;
+            if self.model.closing.is_some() {
+                self.close(k);
             }
         }
         let mask = lane_mask::<R>(&released);

@@ -313,7 +313,12 @@ pub struct ContactSet {
 impl ContactSet {
     /// The nodes that carry a contact force, counted once each.
     pub fn nodes(&self) -> usize {
-        let mut n: Vec<u32> = Vec::with_capacity(2 * self.points.len());
+        self.nodes_with(&mut Vec::new())
+    }
+
+    /// [`ContactSet::nodes`], with a scratch buffer.
+    pub fn nodes_with(&self, n: &mut Vec<u32>) -> usize {
+        n.clear();
         for c in &self.points {
             if c.s < 1.0 {
                 n.push(c.a);
@@ -421,15 +426,19 @@ impl TargetPose<'_> {
         (s, phi, n)
     }
 
-    /// The contacts of a net: `links` as (a, b) node pairs, node positions and
-    /// velocities (m, m/s) and inverse masses (1/kg, 0 = fixed) by node index, the
-    /// lone nodes (no segment) after. Far segments are skipped by a bounding-sphere
-    /// test that needs no square root.
+    /// The contacts of a net: its `segments` as (a, b) node pairs with their end
+    /// nodes `segment_nodes`, node positions and velocities (m, m/s) and inverse
+    /// masses (1/kg, 0 = fixed) by node index, the lone nodes (no segment) after.
+    /// Nothing is looked at when the target's bounding sphere misses the box of
+    /// the segments' nodes. Segments away from the target are skipped by
+    /// two tests against its bounding sphere that need no square root: the
+    /// segment's own bounding sphere, then its distance from the centre.
     #[allow(clippy::too_many_arguments)]
     pub fn contacts(
         &self,
         law: &ContactLaw,
-        links: impl Iterator<Item = (u32, u32)>,
+        segments: &[(u32, u32)],
+        segment_nodes: &[u32],
         lone: &[u32],
         position: impl Fn(usize) -> DVec3,
         velocity: impl Fn(usize) -> DVec3,
@@ -445,9 +454,19 @@ impl TargetPose<'_> {
         let reach = 2.0 * r * r;
         let to_body: DQuat = b.orientation.inverse();
         let im_body = if self.fixed { 0.0 } else { 1.0 / self.mass.mass };
-        let mut add = |a: u32, bn: u32, xa: DVec3, xb: DVec3| {
-            let (pa, pb) = (to_body * (xa - b.position), to_body * (xb - b.position));
-            if a != bn {
+        let omega = if self.fixed { DVec3::ZERO } else { b.omega_world(self.mass) };
+        // A sphere is the same in every orientation: it works in the world frame,
+        // and the broad phase's distance test already is its exact test.
+        let sphere = matches!(self.shape, Shape::Sphere { .. });
+        // `near`: for a sphere, the deepest point (s, its offset from the centre),
+        // which the broad phase has found already.
+        let mut add = |a: u32, bn: u32, xa: DVec3, xb: DVec3, near: Option<(f64, DVec3)>| {
+            let (pa, pb) = if sphere {
+                (xa - b.position, xb - b.position)
+            } else {
+                (to_body * (xa - b.position), to_body * (xb - b.position))
+            };
+            if a != bn && !sphere {
                 // Lipschitz test: phi >= (phi_a + phi_b - l) / 2 along the segment.
                 let l = (pb - pa).length();
                 let (fa, fb) = (self.shape.distance(pa).0, self.shape.distance(pb).0);
@@ -455,7 +474,13 @@ impl TargetPose<'_> {
                     return;
                 }
             }
-            let (s, phi, g) = self.deepest(pa, pb);
+            let (s, phi, g) = match (near, *self.shape) {
+                (Some((s, q)), Shape::Sphere { radius }) => {
+                    let l = q.length();
+                    (s, l - radius, if l > 0.0 { q / l } else { DVec3::Z })
+                }
+                _ => self.deepest(pa, pb),
+            };
             if phi >= 0.0 {
                 return;
             }
@@ -466,17 +491,17 @@ impl TargetPose<'_> {
                 return; // nothing here can move
             }
             let depth = -phi;
-            let n = b.orientation * (g / gl);
+            let n = if sphere { g / gl } else { b.orientation * (g / gl) };
             let p = xa + (xb - xa) * s;
             let v_net = if a == bn {
                 velocity(a as usize)
             } else {
                 velocity(a as usize) * (1.0 - s) + velocity(bn as usize) * s
             };
-            let v_body = if self.fixed { DVec3::ZERO } else { b.point_velocity(self.mass, p) };
+            let arm = p - b.position;
+            let v_body = if self.fixed { DVec3::ZERO } else { b.velocity + omega.cross(arm) };
             // The elastic force k delta g: the gradient of k delta^2 / 2.
             let f = law.force(depth * gl, n, v_net - v_body, 1.0 / inv);
-            let arm = p - b.position;
             out.body_force.elastic -= f.elastic;
             out.body_force.damping -= f.damping;
             out.body_force.friction -= f.friction;
@@ -486,22 +511,41 @@ impl TargetPose<'_> {
             out.elastic_energy += 0.5 * law.stiffness * depth * depth;
             out.points.push(ContactPoint { a, b: bn, s, depth, force: f });
         };
-        for (a, bn) in links {
+        // The box of the segments' nodes holds every segment: when the target's
+        // bounding sphere misses it, no segment can touch.
+        let (mut lo, mut hi) = (DVec3::splat(f64::INFINITY), DVec3::splat(f64::NEG_INFINITY));
+        for &i in segment_nodes {
+            let x = position(i as usize);
+            lo = lo.min(x);
+            hi = hi.max(x);
+        }
+        let near = segment_nodes.is_empty() || (b.position.clamp(lo, hi) - b.position).length_squared() < r * r;
+        for &(a, bn) in segments.iter().take(if near { segments.len() } else { 0 }) {
             let (xa, xb) = (position(a as usize), position(bn as usize));
             let m = (xa + xb) * 0.5 - b.position;
             // Skip when |m - X| > r + l/2, tested as |m - X|^2 > 2 r^2 + l^2 / 2
             // (>= (r + l/2)^2).
-            if m.length_squared() > reach + 0.5 * (xb - xa).length_squared() {
+            let d = xb - xa;
+            let l2 = d.length_squared();
+            if m.length_squared() > reach + 0.5 * l2 {
                 continue;
             }
-            add(a, bn, xa, xb);
+            // Then the segment's squared distance from the centre against r^2
+            // (exact for a sphere, and no square root).
+            let ra = xa - b.position;
+            let s = if l2 > 0.0 { (-ra.dot(d) / l2).clamp(0.0, 1.0) } else { 0.0 };
+            let q = ra + d * s;
+            if q.length_squared() >= r * r {
+                continue;
+            }
+            add(a, bn, xa, xb, Some((s, q)));
         }
         for &i in lone {
             let x = position(i as usize);
             if (x - b.position).length_squared() > r * r {
                 continue;
             }
-            add(i, i, x, x);
+            add(i, i, x, x, None);
         }
     }
 }

@@ -375,7 +375,8 @@ impl<R: Real> ForceModel<'_, R> {
                 let tf = &mut out.target[k];
                 pose.contacts(
                     &t.law,
-                    (0..links.len()).map(|l| (links.a[l], links.b[l])),
+                    &t.segments,
+                    &t.segment_nodes,
                     &t.lone,
                     |i| position[i].lane(k),
                     |i| velocity[i].lane(k),
