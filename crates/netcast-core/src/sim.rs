@@ -308,8 +308,9 @@ struct CaptureTracker {
     first_contact: Option<f64>,
     max_force: f64,
     max_nodes: usize,
-    /// Speed of the target relative to the net's centre of mass at launch, m/s.
-    initial_relative_speed: f64,
+    /// Largest speed of the net's centre of mass relative to the target over the
+    /// output rows before the first contact (the approach speed), m/s.
+    approach_speed: f64,
 }
 
 /// The parts of the force at the start of a step that the energy budget needs.
@@ -549,9 +550,6 @@ impl<R: Real> Simulation<R> {
             sim.row_tension[k] = tensions;
             sim.flight_tension[k] = tensions;
             sim.trackers[k].push(0.0, sim.current.spread_area.lane(k), com.position.z().lane(k));
-            if let Some(t) = sim.state.target.get(k) {
-                sim.capture[k].initial_relative_speed = (t.body.velocity - com.velocity.lane(k)).length();
-            }
         }
         sim.track_capture();
         Ok(sim)
@@ -995,6 +993,11 @@ impl<R: Real> Simulation<R> {
                 continue;
             }
             if let Some(t) = self.state.target.get(k) {
+                let c = &mut self.capture[k];
+                if c.first_contact.is_none() {
+                    let v = (com.velocity.lane(k) - t.body.velocity).length();
+                    c.approach_speed = c.approach_speed.max(v);
+                }
                 let (mut m, mut p) = (0.0, DVec3::ZERO);
                 for i in 0..self.model.sheet_node_count() {
                     let mi = self.lanes.mass(&self.model, i).lane(k);
@@ -1190,7 +1193,7 @@ impl<R: Real> Simulation<R> {
         let mouth_closure = (1.0 - mouth_area_m2 / self.model.design_area).clamp(0.0, 1.0);
         let relative_speed_m_s = c.relative_speed(CO_MOVING_WINDOW_S).unwrap_or((b.velocity - com.velocity).length());
         let enclosed = inside.iter().all(|&i| i);
-        let co_moving = relative_speed_m_s <= 0.2 * c.initial_relative_speed;
+        let co_moving = relative_speed_m_s <= 0.2 * c.approach_speed;
         Some(CaptureSummary {
             first_contact_s: c.first_contact,
             max_contact_force_n: c.max_force,

@@ -358,3 +358,15 @@ fn bad_capture_keys_are_refused_by_name() {
     s.environment.kind = EnvironmentKind::Orbit;
     assert_eq!(s.validate().unwrap_err().key(), "target.shape");
 }
+
+/// The capture verdict compares the target's speed relative to the net with the
+/// approach speed. Taken at t = 0 it was zero when every pilot mass fires a little
+/// late (the launch scatter's delays), and no flight counted as captured.
+#[test]
+fn pilots_fired_late_still_give_a_capture() {
+    let mut s = scenario_file("capture-sphere.toml");
+    s.pilots.delay = [0.001; 4];
+    let out = Simulation::new(&s).unwrap().run().unwrap();
+    let c = out.summary.capture.unwrap();
+    assert!(c.captured, "{c:?}");
+}

@@ -18,8 +18,9 @@
 //! target moves with the net: the mean speed of the centre of mass of the net's
 //! sheet (its mesh nodes, without the pilot masses, which swing about the catch)
 //! relative to the target over the last half second of the flight (from the
-//! output rows) is at most a fifth of the speed of the net's centre of mass
-//! relative to the target at launch.
+//! output rows) is at most a fifth of the approach speed: the largest speed of
+//! the net's centre of mass relative to the target over the rows before the first
+//! contact.
 //!
 //! The hull is taken as the intersection of the supporting half-spaces of the node
 //! set in 1024 directions spread evenly over the sphere (a Fibonacci lattice,
