@@ -22,17 +22,16 @@
 //! the net's centre of mass relative to the target over the rows before the first
 //! contact.
 //!
-//! The hull is taken as the intersection of the supporting half-spaces of the node
-//! set in 1024 directions spread evenly over the sphere (a Fibonacci lattice,
-//! about 0.11 rad apart): it contains the convex hull, and overshoots it only by
-//! slivers at its edges and corners, where a face's normal falls between lattice
-//! directions (a point 1 % of the half-width beyond a cube's face is outside).
+//! The hull test is exact up to its tolerance: a point is outside when a
+//! separating plane is found (a certificate), inside when the Frank-Wolfe descent
+//! of its distance to the hull gets within 1e-6 of the node set's size.
 
 use glam::DVec3;
 use serde::{Deserialize, Serialize};
 
-/// Directions of the hull test.
-pub const HULL_DIRECTIONS: usize = 1024;
+/// Iterations of the hull test at most (a point not decided by then counts as
+/// inside: no separating plane was found).
+pub const HULL_ITERATIONS: usize = 20_000;
 
 /// The capture metrics of a flight, for its summary (`capture.*` keys).
 #[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
@@ -71,26 +70,38 @@ pub struct TargetSummary {
     pub final_angular_velocity: [f64; 3],
 }
 
-/// Unit directions of a Fibonacci lattice on the sphere.
-pub fn directions(n: usize) -> Vec<DVec3> {
-    let golden = std::f64::consts::PI * (3.0 - 5f64.sqrt());
-    (0..n)
-        .map(|i| {
-            let z = 1.0 - (2.0 * i as f64 + 1.0) / n as f64;
-            let r = (1.0 - z * z).sqrt();
-            let a = golden * i as f64;
-            DVec3::new(r * a.cos(), r * a.sin(), z)
-        })
-        .collect()
+/// For each point of `points`, whether it lies inside the convex hull of `nodes`:
+/// the Frank-Wolfe (conditional gradient) descent of the distance from the point
+/// to the hull, which stops outside as soon as it finds a separating plane (the
+/// plane through the point normal to its last step, with every node beyond it:
+/// a certificate), and inside once the distance is below 1e-6 of the node set's
+/// size from the point.
+pub fn inside_hull(nodes: &[DVec3], points: &[DVec3]) -> Vec<bool> {
+    points.iter().map(|p| in_hull(nodes, *p)).collect()
 }
 
-/// For each point of `points`, whether it lies inside the hull of `nodes` (as
-/// the module documentation defines it).
-pub fn inside_hull(nodes: &[DVec3], points: &[DVec3]) -> Vec<bool> {
-    let dirs = directions(HULL_DIRECTIONS);
-    let support: Vec<f64> =
-        dirs.iter().map(|u| nodes.iter().map(|x| u.dot(*x)).fold(f64::NEG_INFINITY, f64::max)).collect();
-    points.iter().map(|p| dirs.iter().zip(&support).all(|(u, h)| u.dot(*p) <= *h)).collect()
+fn in_hull(nodes: &[DVec3], p: DVec3) -> bool {
+    let Some(&first) = nodes.first() else { return false };
+    let scale = nodes.iter().map(|x| (*x - p).length()).fold(0.0, f64::max);
+    let mut x = first;
+    for _ in 0..HULL_ITERATIONS {
+        let d = x - p;
+        if d.length() <= 1e-6 * scale {
+            return true;
+        }
+        // The node farthest along -d.
+        let s = nodes.iter().copied().fold(first, |best, y| if y.dot(d) < best.dot(d) { y } else { best });
+        if d.dot(s - p) > 0.0 {
+            return false; // every node lies beyond the plane through p normal to d
+        }
+        let e = s - x;
+        let ee = e.length_squared();
+        if ee == 0.0 {
+            return true;
+        }
+        x += e * (-d.dot(e) / ee).clamp(0.0, 1.0);
+    }
+    true
 }
 
 /// The vector area of a closed ring of points, m^2: `|sum r_i x r_(i+1)| / 2`.
