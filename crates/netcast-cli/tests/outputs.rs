@@ -273,3 +273,26 @@ fn replay_pages_are_byte_identical() {
     let a = page("1");
     assert!(a == page("2"), "the same run gives the same page on any thread count");
 }
+
+/// A scenario with a target draws it in replay.html: its shape, and one pose per
+/// frame that follows the body (issue 15's target, from issue 12's capture).
+#[test]
+fn replay_draws_the_target_of_a_capture_scenario() {
+    let tmp = tempfile::tempdir().unwrap();
+    let out = tmp.path().join("cap");
+    netcast()
+        .args(["run", "../../scenarios/capture-sphere.toml", "--set", "duration=0.05", "--quiet", "--out"])
+        .arg(&out)
+        .assert()
+        .success();
+    let html = std::fs::read_to_string(out.join("replay.html")).unwrap();
+    assert!(html.contains("\"shape\":\"sphere\""), "the page names the target's shape");
+    let at = html.find("\"poses\":[[").expect("the target's poses are in the page");
+    let poses = &html[at..html[at..].find("]]").map(|e| at + e).unwrap()];
+    let frames = poses.matches("],[").count() + 1;
+    assert_eq!(frames, 6, "one pose per output row of a 0.05 s flight at 0.01 s");
+    // A flight without a target has none.
+    let plain = tmp.path().join("plain");
+    netcast().args(["run", "--set", "duration=0.02", "--quiet", "--out"]).arg(&plain).assert().success();
+    assert!(!std::fs::read_to_string(plain.join("replay.html")).unwrap().contains("\"poses\":[["));
+}

@@ -4,8 +4,9 @@
 
 use crate::error::{Error, Result};
 use crate::replay::{stride_for, ReplayFrames};
-use crate::writers::{write_vtp, PvdEntry};
-use glam::DVec3;
+use crate::writers::{write_outline_vtp, write_vtp, PvdEntry};
+use glam::{DQuat, DVec3};
+use netcast_core::forces::contact::Shape;
 use netcast_core::model::NodeKind;
 use netcast_core::sim::Frame;
 use netcast_core::{Model, Observer, ThreadClass};
@@ -29,6 +30,8 @@ pub struct Topology {
     pub tether: Vec<usize>,
     /// Design area, m^2.
     pub design_area: f64,
+    /// The target's shape (None without a target).
+    pub target: Option<Shape>,
 }
 
 impl Topology {
@@ -42,6 +45,7 @@ impl Topology {
             net_and_pilots: model.pilots[3] + 1,
             tether: model.tether.as_ref().map_or_else(Vec::new, |t| t.nodes.iter().map(|&n| n as usize).collect()),
             design_area: model.design_area,
+            target: model.target.as_ref().map(|t| t.shape),
         }
     }
 
@@ -69,12 +73,38 @@ pub struct Snapshot {
     pub released: usize,
     /// Every node's position, m.
     pub position: Vec<DVec3>,
+    /// The target's pose: centre (m) and orientation (None without a target).
+    pub target: Option<(DVec3, DQuat)>,
+}
+
+impl Snapshot {
+    /// The target's outline in the world frame, as polylines (m); empty without a target.
+    pub fn target_outline(&self, topo: &Topology) -> Vec<Vec<DVec3>> {
+        target_outline(topo, self.target)
+    }
+}
+
+/// The target's outline at pose `(centre, orientation)` in the world frame, as
+/// polylines (m); empty without a target.
+fn target_outline(topo: &Topology, pose: Option<(DVec3, DQuat)>) -> Vec<Vec<DVec3>> {
+    match (&topo.target, pose) {
+        (Some(shape), Some((x, q))) => {
+            shape.wireframe().into_iter().map(|l| l.into_iter().map(|p| x + q * p).collect()).collect()
+        }
+        _ => Vec::new(),
+    }
 }
 
 impl Snapshot {
     /// The snapshot of a frame, numbered `index`.
     pub fn of(f: &Frame<'_>, index: usize) -> Snapshot {
-        Snapshot { t_s: f.state.time, index, released: f.state.payout[0].released, position: f.state.position.clone() }
+        Snapshot {
+            t_s: f.state.time,
+            index,
+            released: f.state.payout[0].released,
+            position: f.state.position.clone(),
+            target: f.state.target.first().map(|t| (t.body.position, t.body.orientation)),
+        }
     }
 }
 
@@ -125,6 +155,8 @@ pub struct Recorder<'a> {
     pub pvd: Vec<PvdEntry>,
     /// The frames of `replay.html`, when recorded ([`Recorder::with_replay`]).
     pub replay: Option<ReplayFrames>,
+    /// Collection entries of the target's ParaView frames (`target.pvd`).
+    pub target_pvd: Vec<PvdEntry>,
     error: Option<Error>,
 }
 
@@ -144,6 +176,7 @@ impl<'a> Recorder<'a> {
             animation: Vec::new(),
             pvd: Vec::new(),
             replay: None,
+            target_pvd: Vec::new(),
             error: None,
         })
     }
@@ -187,6 +220,15 @@ impl Observer for Recorder<'_> {
             if self.error.is_none() {
                 let path = self.dir.join(&file);
                 let tensions: Vec<f64> = f.evaluation.tension.clone();
+                let pose = f.state.target.first().map(|t| (t.body.position, t.body.orientation));
+                let outline = target_outline(&self.topology, pose);
+                if !outline.is_empty() {
+                    let file = format!("vtk/target_{:05}.vtp", self.row);
+                    if let Err(e) = write_outline_vtp(&self.dir.join(&file), &outline) {
+                        self.error = Some(e);
+                    }
+                    self.target_pvd.push(PvdEntry { t_s: f.state.time, file });
+                }
                 if let Err(e) = write_vtp(
                     &path,
                     &self.topology,
@@ -200,7 +242,8 @@ impl Observer for Recorder<'_> {
             }
             if let Some(r) = &mut self.replay {
                 let released = f.state.payout[0].released;
-                r.offer(self.row, f.state.time, released, &f.state.position, &f.evaluation.tension);
+                let pose = f.state.target.first().map(|t| (t.body.position, t.body.orientation));
+                r.offer(self.row, f.state.time, released, &f.state.position, &f.evaluation.tension, pose);
             }
             self.pvd.push(PvdEntry { t_s: f.state.time, file });
             self.row += 1;

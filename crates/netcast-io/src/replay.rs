@@ -53,6 +53,9 @@ pub struct ReplayFrames {
     pub positions: Vec<f32>,
     /// Thread segment tensions, frame after frame, in link order, N.
     pub tensions: Vec<f32>,
+    /// The target's pose at each frame, x y z (m) and quaternion x y z w (empty
+    /// without a target).
+    pub target_poses: Vec<[f64; 7]>,
     /// The latest row seen when it was not kept (it becomes the last frame).
     pending: Option<PendingFrame>,
 }
@@ -64,6 +67,7 @@ struct PendingFrame {
     released: usize,
     positions: Vec<f32>,
     tensions: Vec<f32>,
+    target: Option<[f64; 7]>,
 }
 
 /// Quantised bytes of one frame of a model with `nodes` nodes and `links` segments.
@@ -95,10 +99,20 @@ impl ReplayFrames {
 
     /// Offers output row `row`; it is kept when it falls on the stride, else held
     /// as the candidate last frame.
-    pub fn offer(&mut self, row: usize, t_s: f64, released: usize, position: &[glam::DVec3], tension: &[f64]) {
+    /// `target` is the target's pose, centre (m) and orientation, when there is one.
+    pub fn offer(
+        &mut self,
+        row: usize,
+        t_s: f64,
+        released: usize,
+        position: &[glam::DVec3],
+        tension: &[f64],
+        target: Option<(glam::DVec3, glam::DQuat)>,
+    ) {
         let positions: Vec<f32> = position.iter().flat_map(|p| [p.x as f32, p.y as f32, p.z as f32]).collect();
         let tensions: Vec<f32> = tension.iter().map(|&t| t as f32).collect();
-        let frame = PendingFrame { row, t_s, released, positions, tensions };
+        let target = target.map(|(x, q)| [x.x, x.y, x.z, q.x, q.y, q.z, q.w]);
+        let frame = PendingFrame { row, t_s, released, positions, tensions, target };
         if row.is_multiple_of(self.stride) {
             self.pending = None;
             self.push(frame);
@@ -113,6 +127,7 @@ impl ReplayFrames {
         self.released.push(f.released);
         self.positions.extend_from_slice(&f.positions);
         self.tensions.extend_from_slice(&f.tensions);
+        self.target_poses.extend(f.target);
     }
 
     /// Ends the recording: the last row seen becomes the last frame.
@@ -171,9 +186,24 @@ pub struct ReplayCase<'a> {
 }
 
 impl<'a> ReplayCase<'a> {
-    /// The page case of a result (no target: the scenario has no target body).
+    /// The page case of a result with no target drawn.
     pub fn of(case: &'a CaseResult) -> ReplayCase<'a> {
         ReplayCase { case, target: None }
+    }
+}
+
+impl Target {
+    /// The target of a flown case, from its model's shape and the poses its
+    /// replay frames recorded; None when the scenario has no target.
+    pub fn of(case: &CaseResult) -> Option<Target> {
+        use netcast_core::forces::contact::Shape;
+        let shape = match case.topology.target? {
+            Shape::Sphere { radius } => TargetShape::Sphere { radius },
+            Shape::Box { half_extents } => TargetShape::Box { half_extents: half_extents.to_array() },
+            Shape::Cylinder { radius, half_length } => TargetShape::Cylinder { radius, length: 2.0 * half_length },
+        };
+        let poses = case.replay.as_ref().map(|r| r.target_poses.clone()).unwrap_or_default();
+        (!poses.is_empty()).then_some(Target { shape, poses })
     }
 }
 
@@ -502,9 +532,12 @@ pub fn write(path: &Path, title: &str, cases: &[ReplayCase<'_>]) -> Result<()> {
     std::fs::write(path, html).map_err(|e| Error::write(path, e))
 }
 
-/// Writes the page of `cases` (none with a target) to `dir/replay.html`.
+/// Writes the page of `cases`, each with its target when its scenario has one, to
+/// `dir/replay.html`.
 pub fn write_cases(dir: &Path, title: &str, cases: &[CaseResult]) -> Result<()> {
-    let page_cases: Vec<ReplayCase<'_>> = cases.iter().map(ReplayCase::of).collect();
+    let targets: Vec<Option<Target>> = cases.iter().map(Target::of).collect();
+    let page_cases: Vec<ReplayCase<'_>> =
+        cases.iter().zip(&targets).map(|(case, target)| ReplayCase { case, target: target.as_ref() }).collect();
     write(&dir.join(FILE), title, &page_cases)
 }
 
@@ -583,7 +616,7 @@ mod tests {
     fn frames_keep_the_stride_and_the_last_row() {
         let mut f = ReplayFrames::new(3);
         for row in 0..8 {
-            f.offer(row, row as f64 * 0.5, row, &[glam::DVec3::new(row as f64, 0.0, 0.0)], &[1.0]);
+            f.offer(row, row as f64 * 0.5, row, &[glam::DVec3::new(row as f64, 0.0, 0.0)], &[1.0], None);
         }
         f.finish();
         assert_eq!(f.rows, vec![0, 3, 6, 7]);
@@ -591,7 +624,7 @@ mod tests {
         assert_eq!(f.positions[9], 7.0);
         let mut g = ReplayFrames::new(2);
         for row in 0..5 {
-            g.offer(row, 0.0, 0, &[], &[]);
+            g.offer(row, 0.0, 0, &[], &[], None);
         }
         g.finish();
         assert_eq!(g.rows, vec![0, 2, 4], "the last row on the stride is not doubled");
