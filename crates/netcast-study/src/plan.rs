@@ -577,20 +577,10 @@ pub fn flatten(table: &toml::Table) -> Vec<(String, toml::Value)> {
     out
 }
 
-/// The value of a dotted key in a scenario.
+/// The value of a dotted key in a scenario ([`Scenario::get`]; `list.*` gives the
+/// first element), or None for a key it does not have.
 pub fn get(scenario: &Scenario, key: &str) -> Option<toml::Value> {
-    let root = toml::Value::try_from(scenario).ok()?;
-    let mut v = &root;
-    for k in key.split('.') {
-        v = match v {
-            toml::Value::Table(t) => t.get(k)?,
-            // `*` (every element, see `Scenario::set`): the first stands for them.
-            toml::Value::Array(a) if k == "*" => a.first()?,
-            toml::Value::Array(a) => a.get(k.parse::<usize>().ok()?)?,
-            _ => return None,
-        };
-    }
-    Some(v.clone())
+    scenario.get(key).ok()
 }
 
 /// Columns of results.csv that are not scenario keys.
