@@ -16,7 +16,7 @@ use crate::forces::thread::{elastic_energy, segment_tension};
 use crate::forces::{Evaluation, ForceModel};
 use crate::integrate::rk4::RungeKutta4;
 use crate::integrate::verlet::VelocityVerlet;
-use crate::integrate::TimeStepper;
+use crate::integrate::{StepStart, TimeStepper};
 use crate::lane::{Mask, Real, Vec3};
 use crate::metrics::area::hull_area;
 use crate::metrics::capture::{CaptureSummary, TargetSummary};
@@ -373,7 +373,9 @@ pub struct Simulation<R: Real = f64> {
     series: Vec<TimeSeries>,
     max_closure: Vec<f64>,
     force_evaluations: Vec<u64>,
-    previous_velocity: Vec<R::V3>,
+    /// The velocities at the start of the last step (the stepper's buffer for
+    /// them), m/s.
+    start_velocity: Vec<R::V3>,
     failed: Vec<Option<SimError>>,
     /// The step at which each lane's flight ended before its duration
     /// ([`crate::scenario::End::FirstSpell`]), and its summary then.
@@ -544,14 +546,14 @@ impl<R: Real> Simulation<R> {
             series: vec![TimeSeries::default(); n],
             max_closure: vec![0.0; n],
             force_evaluations: vec![1; n],
-            previous_velocity: Vec::new(),
+            start_velocity: Vec::new(),
             failed: vec![None; n],
             ended_at: vec![None; n],
             ended: vec![None; n],
             stop: crate::stop::Token::default(),
             capture: vec![CaptureTracker::default(); n],
         };
-        sim.previous_velocity = sim.state.velocity.clone();
+        sim.start_velocity = sim.state.velocity.clone();
         let com = centre_of_mass::<R>(&sim.model, &sim.lanes, &sim.state.position, &sim.state.velocity);
         for k in 0..n {
             let tensions = sim.class_tensions(k);
@@ -628,10 +630,12 @@ impl<R: Real> Simulation<R> {
     /// alone; the step returns an error once every lane has failed.
     pub fn step(&mut self) -> Result<(), SimError> {
         let fm = ForceModel { model: &self.model, lanes: &self.lanes, environment: self.environment.as_ref() };
-        // `previous_velocity` holds the velocities at the start of the step already:
-        // the last pass of the previous step left them there.
         self.previous.save(&mut self.current);
-        self.stepper.step(&fm, &mut self.state, self.dt, &mut self.current);
+        // The stepper leaves the velocities at the start of the step in
+        // `start_velocity` and takes the damping work and the net's centre of mass
+        // in its last pass over the nodes.
+        let start = StepStart { velocity: &mut self.start_velocity, damping_force: &self.previous.damping_force };
+        let sums = self.stepper.step_with_sums(&fm, &mut self.state, self.dt, &mut self.current, start);
         self.step += 1;
         let evaluations = self.stepper.evaluations_per_step() as u64;
         for e in &mut self.force_evaluations {
@@ -641,7 +645,7 @@ impl<R: Real> Simulation<R> {
         // Energy integrals over the step: the work each force did in the scheme
         // (see metrics::energy).
         let (old, new) = (&self.previous, &self.current);
-        let (v0, v1) = (&self.previous_velocity, &self.state.velocity);
+        let (v0, v1) = (&self.start_velocity, &self.state.velocity);
         let q = 0.25 * self.dt;
         let qr = R::splat(q);
         let belts = &self.model.belts;
@@ -663,20 +667,7 @@ impl<R: Real> Simulation<R> {
         for (i, (f0, f1)) in old.environment_force.iter().zip(&new.environment_force).enumerate() {
             environment += qr * (*f0 + *f1).dot(v0[i] + v1[i]);
         }
-        // One pass over the nodes: the damping work, the centre of mass of the net
-        // (for the effective distance), and the velocities kept for the next step.
-        let (model, position, lanes) = (&self.model, &self.state.position, &self.lanes);
-        let n_net = model.net_node_count;
-        let (damping, (net_mass, moment)) = crate::parallel::reduce_node_blocks_mut(
-            model,
-            &mut self.previous_velocity,
-            |r, v0| {
-                let split = n_net.clamp(r.start, r.end) - r.start;
-                let (d0, d1, v1) = (&old.damping_force[r.clone()], &new.damping_force[r.clone()], &v1[r.clone()]);
-                budget_pass::<R>(model, lanes, r.start, split, qr, v0, d0, d1, v1, &position[r])
-            },
-            |a, b| (a.0 + b.0, (a.1 .0 + b.1 .0, a.1 .1 + b.1 .1)),
-        );
+        let (damping, net_mass, moment) = (sums.damping_work, sums.net_mass, sums.net_moment);
         let d = &mut self.dissipation;
         d.damping += damping;
         d.belt_work += belt_work;
@@ -697,7 +688,7 @@ impl<R: Real> Simulation<R> {
     /// (the budget's sum over the contacts at both ends of the step) and on the
     /// target (its kicks' shares), and of the environment on the target.
     fn contact_work(&mut self, q: f64) {
-        let (v0, v1) = (&self.previous_velocity, &self.state.velocity);
+        let (v0, v1) = (&self.start_velocity, &self.state.velocity);
         let (mut damping, mut friction, mut environment) =
             (self.dissipation.contact, self.dissipation.friction, self.dissipation.environment_work);
         for k in 0..R::LANES {
@@ -829,7 +820,6 @@ impl<R: Real> Simulation<R> {
                         .map_or(DVec3::ZERO, |(_, v)| v.lane(k));
                     let m = self.lanes.mass(&self.model, node).lane(k);
                     self.state.velocity[node].set_lane(k, v);
-                    self.previous_velocity[node].set_lane(k, v);
                     self.state.inverse_mass[node].set_lane(k, 1.0 / m);
                     self.launched_energy.set_lane(k, self.launched_energy.lane(k) + 0.5 * m * v.length_squared());
                     *released = true;
@@ -892,7 +882,6 @@ impl<R: Real> Simulation<R> {
         for (i, p) in self.model.initial_position.iter().enumerate() {
             s.position[i].set_lane(k, *p);
             s.velocity[i].set_lane(k, DVec3::ZERO);
-            self.previous_velocity[i].set_lane(k, DVec3::ZERO);
             s.inverse_mass[i].set_lane(k, 0.0);
         }
         for b in &mut s.belt_max_elongation {
@@ -1248,38 +1237,6 @@ impl<R: Real> Simulation<R> {
     }
 }
 
-/// One pass over the nodes from `first` on (`v0` holds their velocities at the
-/// start of the step, `v1` at its end): the damping work `-q sum (d0 + d1).(v0 + v1)`,
-/// and over the first `split` of them (the net's nodes) the mass and the moment
-/// `sum m x` for the centre of mass; `v0` is left holding `v1` for the next step.
-/// The damping sum and the centre-of-mass sums run side by side in one loop.
-#[allow(clippy::too_many_arguments, clippy::type_complexity)]
-#[multiversion::multiversion(targets("x86_64+avx2"))]
-fn budget_pass<R: Real>(
-    model: &Model,
-    lanes: &LaneParams<R>,
-    first: usize,
-    split: usize,
-    q: R,
-    v0: &mut [R::V3],
-    d0: &[R::V3],
-    d1: &[R::V3],
-    v1: &[R::V3],
-    x: &[R::V3],
-) -> (R, (R, R::V3)) {
-    let (mut d, mut m, mut p) = (R::splat(0.0), R::splat(0.0), R::V3::ZERO);
-    for (i, v0) in v0.iter_mut().enumerate() {
-        d -= q * (d0[i] + d1[i]).dot(*v0 + v1[i]);
-        *v0 = v1[i];
-        if i < split {
-            let mass = lanes.mass(model, first + i);
-            m += mass;
-            p += x[i] * mass;
-        }
-    }
-    (d, (m, p))
-}
-
 /// The lane mask of `flags` (the first `R::LANES`).
 fn lane_mask<R: Real>(flags: &[bool]) -> R::Mask {
     let mut m = R::Mask::splat(false);
@@ -1307,9 +1264,9 @@ mod tests {
     use super::*;
 
     /// The energy budget takes the velocities at the start of a step from
-    /// `previous_velocity`, which the budget pass of the step before fills. Anything
-    /// that changes a velocity between steps (a pilot mass firing) must change it
-    /// there too, or the next step's work integrals use a stale velocity.
+    /// `start_velocity`, which the stepper fills. They must be the committed
+    /// velocities the step started from, also after anything that changes a velocity
+    /// between steps (a pilot mass firing), or the work integrals use a stale one.
     #[test]
     fn start_velocities_follow_the_state_through_a_pilot_firing() {
         let mut s = Scenario { duration: 0.02, ..Scenario::default() };
@@ -1319,9 +1276,10 @@ mod tests {
         let p = sim.model.pilots[0];
         let mut fired = false;
         while !sim.is_finished() {
+            let before = sim.state.velocity.clone();
             sim.step().unwrap();
             fired |= sim.state.velocity[p] != DVec3::ZERO;
-            assert_eq!(sim.previous_velocity, sim.state.velocity, "after step {}", sim.step);
+            assert_eq!(sim.start_velocity, before, "step {}", sim.step);
         }
         assert!(fired, "the late pilot fired within the run");
     }

@@ -245,6 +245,8 @@ impl<R: Real> ForceModel<'_, R> {
         let block = |(k, f, d, t): BlockTask<'_, R>| {
             let (n0, n1) = sched.node_ranges[k];
             let r = n0 as usize..n1 as usize;
+            f.fill(R::V3::ZERO);
+            d.fill(R::V3::ZERO);
             self.block_links(k, &position[r.clone()], &velocity[r], f, d, t)
         };
         let max = links_of_blocks(tasks, block);
@@ -252,10 +254,11 @@ impl<R: Real> ForceModel<'_, R> {
     }
 
     /// The first half of [`ForceModel::evaluate`]: the links interior to node block
-    /// `block` of the model's [`crate::model::LinkSchedule`], written to that
+    /// `block` of the model's [`crate::model::LinkSchedule`], added to that
     /// block's nodes. `position`, `velocity`, `force` and `damping` hold the
-    /// block's nodes, `tension` its links. Blocks touch disjoint nodes, so they
-    /// may run in parallel. Returns the largest tension in each class.
+    /// block's nodes (`force` and `damping` zeroed by the caller, in a pass of its
+    /// own), `tension` its links. Blocks touch disjoint nodes, so they may run in
+    /// parallel. Returns the largest tension in each class.
     #[inline(always)]
     pub fn block_links(
         &self,
@@ -267,8 +270,6 @@ impl<R: Real> ForceModel<'_, R> {
         tension: &mut [R],
     ) -> [R; 5] {
         let sched = &self.model.schedule;
-        force.fill(R::V3::ZERO);
-        damping.fill(R::V3::ZERO);
         let n0 = sched.node_ranges[block].0 as usize;
         add_links::<R>(&self.model.links, sched.link_ranges[block], n0, position, velocity, force, damping, tension)
     }

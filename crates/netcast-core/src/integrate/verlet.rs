@@ -17,35 +17,74 @@
 //! ([`crate::model::LinkSchedule`], in parallel for large nets): the first kick, the
 //! drift and the prediction of a block followed at once by its own links
 //! ([`ForceModel::block_links`]); then, serially, the links between blocks, belts,
-//! brake and environment ([`ForceModel::finish`]); then the last kick.
+//! brake and environment ([`ForceModel::finish`]); then the last kick, which also
+//! takes the energy budget's sums over the nodes ([`super::NodeSums`]).
 
-use super::TimeStepper;
+use super::{NodeSums, StepStart, TimeStepper};
 use crate::forces::Evaluation;
 use crate::forces::ForceModel;
 use crate::lane::{Real, Vec3};
+use crate::model::{LaneParams, Model};
 use crate::state::State;
 
 /// Velocity Verlet with predicted velocities for the damping forces.
 #[derive(Clone, Debug)]
 pub struct VelocityVerlet<R: Real = f64> {
     predicted: Vec<R::V3>,
+    /// The velocities at the start of a step, for [`TimeStepper::step`].
+    start: Vec<R::V3>,
 }
 
 impl<R: Real> Default for VelocityVerlet<R> {
     fn default() -> Self {
-        VelocityVerlet { predicted: Vec::new() }
+        VelocityVerlet { predicted: Vec::new(), start: Vec::new() }
     }
 }
 
 impl<R: Real> TimeStepper<R> for VelocityVerlet<R> {
     fn step(&mut self, forces: &ForceModel<'_, R>, state: &mut State<R>, dt: f64, evaluation: &mut Evaluation<R>) {
+        let mut start = std::mem::take(&mut self.start);
+        self.advance(forces, state, dt, evaluation, &mut start, None);
+        self.start = start;
+    }
+    fn step_with_sums(
+        &mut self,
+        forces: &ForceModel<'_, R>,
+        state: &mut State<R>,
+        dt: f64,
+        evaluation: &mut Evaluation<R>,
+        start: StepStart<'_, R>,
+    ) -> NodeSums<R> {
+        self.advance(forces, state, dt, evaluation, start.velocity, Some(start.damping_force))
+            .expect("the sums were asked for")
+    }
+    fn evaluations_per_step(&self) -> usize {
+        1
+    }
+    fn name(&self) -> &'static str {
+        "verlet"
+    }
+}
+
+impl<R: Real> VelocityVerlet<R> {
+    /// One step. The velocities at the start go to `start` (swapped with
+    /// `state.velocity`, not copied); the first kick reads them from there and
+    /// writes the half-step velocities to `state.velocity`. With `sums` (the damping
+    /// forces at the start) the last kick also takes the [`NodeSums`].
+    fn advance(
+        &mut self,
+        forces: &ForceModel<'_, R>,
+        state: &mut State<R>,
+        dt: f64,
+        evaluation: &mut Evaluation<R>,
+        start: &mut Vec<R::V3>,
+        sums: Option<&[R::V3]>,
+    ) -> Option<NodeSums<R>> {
         let n = state.position.len();
         self.predicted.resize(n, R::V3::ZERO);
+        std::mem::swap(start, &mut state.velocity);
+        state.velocity.resize(n, R::V3::ZERO);
         let (half, dt_r) = (R::splat(0.5 * dt), R::splat(dt));
-        let first = |x: &mut [R::V3], v: &mut [R::V3], p: &mut [R::V3], f: &[R::V3], im: &[R]| {
-            first_kick::<R>(x, v, p, f, im, half, dt_r)
-        };
-        let last = |v: &mut [R::V3], f: &[R::V3], im: &[R]| last_kick::<R>(v, f, im, half);
         target_first_kick(forces, state, dt, evaluation);
         // The first kick, the drift and the prediction run block by block, each block
         // then evaluating its interior links at once (one parallel pass, not two):
@@ -57,7 +96,7 @@ impl<R: Real> TimeStepper<R> for VelocityVerlet<R> {
             let (mut x, mut v, mut p) = (&mut state.position[..], &mut state.velocity[..], &mut self.predicted[..]);
             let (mut f, mut d, mut t) =
                 (&mut evaluation.force[..], &mut evaluation.damping_force[..], &mut evaluation.tension[..]);
-            let mut im = &state.inverse_mass[..];
+            let (mut im, mut v0) = (&state.inverse_mass[..], &start[..]);
             for (k, (&(n0, n1), &(l0, l1))) in sched.node_ranges.iter().zip(&sched.link_ranges).enumerate() {
                 let (nn, nl) = ((n1 - n0) as usize, (l1 - l0) as usize);
                 let (xk, xr) = std::mem::take(&mut x).split_at_mut(nn);
@@ -67,56 +106,87 @@ impl<R: Real> TimeStepper<R> for VelocityVerlet<R> {
                 let (dk, dr) = std::mem::take(&mut d).split_at_mut(nn);
                 let (tk, tr) = std::mem::take(&mut t).split_at_mut(nl);
                 let (ik, ir) = im.split_at(nn);
-                (x, v, p, f, d, t, im) = (xr, vr, pr, fr, dr, tr, ir);
-                tasks.push((k, xk, vk, pk, fk, dk, tk, ik));
+                let (v0k, v0r) = v0.split_at(nn);
+                (x, v, p, f, d, t, im, v0) = (xr, vr, pr, fr, dr, tr, ir, v0r);
+                tasks.push((k, Kick { x: xk, v0: v0k, v: vk, p: pk, f: fk, im: ik }, dk, tk));
             }
         }
-        #[allow(clippy::type_complexity)]
-        let block = |(k, x, v, p, f, d, t, im): (
-            usize,
-            &mut [R::V3],
-            &mut [R::V3],
-            &mut [R::V3],
-            &mut [R::V3],
-            &mut [R::V3],
-            &mut [R],
-            &[R],
-        )| {
-            first(x, v, p, f, im);
-            forces.block_links(k, x, p, f, d, t)
+        let block = |(k, kick, d, t): (usize, Kick<'_, R>, &mut [R::V3], &mut [R])| {
+            first_kick::<R>(kick.x, kick.v0, kick.v, kick.p, kick.f, d, kick.im, half, dt_r);
+            forces.block_links(k, kick.x, kick.p, kick.f, d, t)
         };
         let max = crate::forces::links_of_blocks(tasks, block);
         let t = state.time + dt;
         forces.finish(state, t, &state.position, &self.predicted, evaluation, max);
         // The last kick over the same node blocks, so that each thread finds its
-        // nodes in its own cache.
-        let (f, im) = (&evaluation.force, &state.inverse_mass);
-        crate::parallel::reduce_node_blocks_mut(
-            forces.model,
-            &mut state.velocity,
-            |r, v| last(v, &f[r.clone()], &im[r]),
-            |_, _| (),
-        );
+        // nodes in its own cache; with the sums of the energy budget in the same pass.
+        let (model, lanes) = (forces.model, forces.lanes);
+        let (f, im, x, d1) = (&evaluation.force, &state.inverse_mass, &state.position, &evaluation.damping_force);
+        let v0 = &start[..];
+        let q = R::splat(0.25 * dt);
+        let out = match sums {
+            Some(d0) => Some(crate::parallel::reduce_node_blocks_mut(
+                model,
+                &mut state.velocity,
+                |r, v| {
+                    let r2 = r.clone();
+                    let end = (&f[r2.clone()], &im[r2.clone()], &x[r2.clone()], &d1[r2.clone()]);
+                    last_kick_with_sums::<R>(model, lanes, r.start, half, q, v, end, (&v0[r2.clone()], &d0[r2]))
+                },
+                NodeSums::join,
+            )),
+            None => {
+                crate::parallel::reduce_node_blocks_mut(
+                    model,
+                    &mut state.velocity,
+                    |r, v| last_kick::<R>(v, &f[r.clone()], &im[r], half),
+                    |_, _| (),
+                );
+                None
+            }
+        };
         target_last_kick(forces, state, dt, evaluation);
         state.time = t;
-    }
-    fn evaluations_per_step(&self) -> usize {
-        1
-    }
-    fn name(&self) -> &'static str {
-        "verlet"
+        out
     }
 }
 
+/// One block's node arrays for the first kick.
+struct Kick<'a, R: Real> {
+    x: &'a mut [R::V3],
+    v0: &'a [R::V3],
+    v: &'a mut [R::V3],
+    p: &'a mut [R::V3],
+    f: &'a mut [R::V3],
+    im: &'a [R],
+}
+
 /// The first kick, the drift and the prediction of velocity Verlet over some nodes:
-/// `v += a dt/2`, `x += v dt`, `p = v + a dt/2` with `a = F m^-1`.
+/// `v = v0 + a dt/2`, `x += v dt`, `p = v + a dt/2` with `a = F m^-1`; the force
+/// `f` and the damping force `d` are zeroed as they are read, for the links that
+/// follow ([`ForceModel::block_links`]).
+#[allow(clippy::too_many_arguments)]
 #[multiversion::multiversion(targets("x86_64+avx2"))]
-fn first_kick<R: Real>(x: &mut [R::V3], v: &mut [R::V3], p: &mut [R::V3], f: &[R::V3], im: &[R], half: R, dt: R) {
-    for ((((x, v), p), f), &im) in x.iter_mut().zip(v.iter_mut()).zip(p.iter_mut()).zip(f).zip(im) {
-        let a = *f * im;
-        *v += a * half;
-        *x += *v * dt;
-        *p = *v + a * half;
+fn first_kick<R: Real>(
+    x: &mut [R::V3],
+    v0: &[R::V3],
+    v: &mut [R::V3],
+    p: &mut [R::V3],
+    f: &mut [R::V3],
+    d: &mut [R::V3],
+    im: &[R],
+    half: R,
+    dt: R,
+) {
+    let n = x.len();
+    let (v0, v, p, f, d, im) = (&v0[..n], &mut v[..n], &mut p[..n], &mut f[..n], &mut d[..n], &im[..n]);
+    for i in 0..n {
+        let a = f[i] * im[i];
+        f[i] = R::V3::ZERO;
+        d[i] = R::V3::ZERO;
+        v[i] = v0[i] + a * half;
+        x[i] += v[i] * dt;
+        p[i] = v[i] + a * half;
     }
 }
 
@@ -126,6 +196,32 @@ fn last_kick<R: Real>(v: &mut [R::V3], f: &[R::V3], im: &[R], half: R) {
     for ((v, f), &im) in v.iter_mut().zip(f).zip(im) {
         *v += *f * (im * half);
     }
+}
+
+/// The last kick over the nodes from `first` on, taking their [`NodeSums`]
+/// ([`NodeSums::add_node`]) as it goes: `end` holds their forces, inverse masses,
+/// positions and damping forces at the end of the step, `start` their velocities
+/// and damping forces at its start.
+#[allow(clippy::type_complexity, clippy::too_many_arguments)]
+#[multiversion::multiversion(targets("x86_64+avx2"))]
+fn last_kick_with_sums<R: Real>(
+    model: &Model,
+    lanes: &LaneParams<R>,
+    first: usize,
+    half: R,
+    q: R,
+    v: &mut [R::V3],
+    (f, im, x, d1): (&[R::V3], &[R], &[R::V3], &[R::V3]),
+    (v0, d0): (&[R::V3], &[R::V3]),
+) -> NodeSums<R> {
+    let mut sums = NodeSums::zero();
+    let net = model.net_node_count;
+    for (j, v) in v.iter_mut().enumerate() {
+        *v += f[j] * (im[j] * half);
+        let i = first + j;
+        sums.add_node(model, lanes, i, i < net, q, (v0[j], d0[j]), (*v, d1[j], x[j]));
+    }
+    sums
 }
 
 /// The target's first kick and drift ([`crate::rigid`]) with the forces at the start
