@@ -451,6 +451,37 @@ impl LinkSchedule {
 }
 
 impl Model {
+    /// The nodes and links a step must visit, `[0, nodes)` and `[0, links)`, while no
+    /// lane has paid out more than `released` tether nodes.
+    ///
+    /// The stored tether nodes past `N` (`t_(r+2)` on) rest at the launcher, fixed,
+    /// and the segments between them are slack (of length zero): they take no part
+    /// in a step until they are paid out, and a pass that leaves them out computes
+    /// the same bits. They are the last nodes and, in a model of one node block,
+    /// the last links, so leaving them out shortens the ranges. A model of several
+    /// blocks (a large net, whose tether is a small part of it) visits everything.
+    pub fn active_extent(&self, released: usize) -> (usize, usize) {
+        let all = (self.node_count, self.links.len());
+        let Some(t) = &self.tether else { return all };
+        let first_inert = released + 2;
+        if self.schedule.is_parallel() || first_inert >= t.nodes.len() {
+            return all;
+        }
+        let (node, link) = (t.nodes[first_inert] as usize, t.links[released + 1] as usize);
+        // Only while they are the last, in order (the chain is built so, one node
+        // and one link at a time, and one block keeps the links' build order).
+        let (nk, lk) = (t.nodes.len() - first_inert, t.links.len() - released - 1);
+        let nodes_last =
+            node + nk == self.node_count && *t.nodes.last().expect("a chain") as usize + 1 == self.node_count;
+        let links_last =
+            link + lk == self.links.len() && *t.links.last().expect("a chain") as usize + 1 == self.links.len();
+        if nodes_last && links_last {
+            (node, link)
+        } else {
+            all
+        }
+    }
+
     /// Builds the model of a scenario. The scenario must be valid
     /// ([`Scenario::validate`]); this is checked.
     pub fn build(s: &Scenario) -> Result<Model, crate::scenario::ScenarioError> {

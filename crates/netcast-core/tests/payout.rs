@@ -101,3 +101,77 @@ fn fully_paid_out_tether_holds_the_net_back() {
     assert_eq!(out.summary.released_length_m, 4.5, "all but the anchored node released");
     assert!(z < 0.5 * z_free);
 }
+
+/// Velocity Verlet leaves the stored tether past N out of its passes
+/// (`Model::active_extent`) while the environment is inert. The same flight with an
+/// environment that is not inert but puts no force on anything visits every node
+/// and link; both must give the same bits, through the payout of many nodes.
+#[test]
+fn leaving_the_stored_tether_out_of_a_step_changes_no_bit() {
+    use netcast_core::forces::environment::{Environment, Vacuum};
+    use netcast_core::forces::{Evaluation, ForceModel};
+    use netcast_core::integrate::verlet::VelocityVerlet;
+    use netcast_core::integrate::TimeStepper;
+    use netcast_core::model::{LaneParams, Model};
+    use netcast_core::State;
+
+    /// Not inert, and no force: the step visits everything.
+    struct Nothing;
+    impl Environment<f64> for Nothing {
+        fn is_inert(&self) -> bool {
+            false
+        }
+        fn add_forces(
+            &self,
+            _: &Model,
+            _: &LaneParams,
+            _: f64,
+            _: &[glam::DVec3],
+            _: &[glam::DVec3],
+            _: &mut [glam::DVec3],
+        ) {
+        }
+    }
+
+    let s = Scenario::default();
+    let model = Model::build(&s).unwrap();
+    assert!(model.active_extent(0).0 < model.node_count, "the reference model has stored nodes to leave out");
+    let lanes = LaneParams::of(&model);
+    let t = model.tether.clone().unwrap();
+    let dt = model.stable_step(s.integrator.safety);
+    let fly = |environment: &dyn Environment<f64>| {
+        let fm = ForceModel { model: &model, lanes: &lanes, environment };
+        let mut state = State::initial(&model, &lanes);
+        let mut e = Evaluation::new(&model);
+        fm.evaluate(&state, 0.0, &state.position, &state.velocity, &mut e);
+        let mut verlet = VelocityVerlet::default();
+        for _ in 0..120_000 {
+            verlet.step(&fm, &mut state, dt, &mut e);
+            // Pay out as the run loop does: release N while |r_NM| > l0.
+            let mut released = false;
+            while state.payout[0].released + 2 < t.nodes.len() {
+                let r = state.payout[0].released;
+                if model.link_length(t.links[r] as usize, &state.position) <= t.segment_length {
+                    break;
+                }
+                let n = t.nodes[r + 1] as usize;
+                state.inverse_mass[n] = 1.0 / model.mass[n];
+                state.payout[0].released += 1;
+                released = true;
+            }
+            if released {
+                fm.evaluate(&state, state.time, &state.position, &state.velocity, &mut e);
+            }
+        }
+        (state, e.force, e.tension)
+    };
+    let (a, fa, ta) = fly(&Vacuum);
+    let (b, fb, tb) = fly(&Nothing);
+    assert!(a.payout[0].released > 10, "the tether paid out {} nodes", a.payout[0].released);
+    assert_eq!(a.payout, b.payout);
+    let bits = |v: &[glam::DVec3]| v.iter().flat_map(|p| p.to_array().map(f64::to_bits)).collect::<Vec<_>>();
+    assert_eq!(bits(&a.position), bits(&b.position));
+    assert_eq!(bits(&a.velocity), bits(&b.velocity));
+    assert_eq!(bits(&fa), bits(&fb));
+    assert_eq!(ta.iter().map(|x| x.to_bits()).collect::<Vec<_>>(), tb.iter().map(|x| x.to_bits()).collect::<Vec<_>>());
+}

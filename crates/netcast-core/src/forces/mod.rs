@@ -247,31 +247,31 @@ impl<R: Real> ForceModel<'_, R> {
             let r = n0 as usize..n1 as usize;
             f.fill(R::V3::ZERO);
             d.fill(R::V3::ZERO);
-            self.block_links(k, &position[r.clone()], &velocity[r], f, d, t)
+            self.block_links(r.start, sched.link_ranges[k], &position[r.clone()], &velocity[r], f, d, t)
         };
         let max = links_of_blocks(tasks, block);
         self.finish(state, time, position, velocity, out, max);
     }
 
-    /// The first half of [`ForceModel::evaluate`]: the links interior to node block
-    /// `block` of the model's [`crate::model::LinkSchedule`], added to that
-    /// block's nodes. `position`, `velocity`, `force` and `damping` hold the
-    /// block's nodes (`force` and `damping` zeroed by the caller, in a pass of its
+    /// The first half of [`ForceModel::evaluate`]: the links `links` interior to a
+    /// node block of the model's [`crate::model::LinkSchedule`] (its nodes from
+    /// `node_start` on), added to that block's nodes. `position`, `velocity`,
+    /// `force` and `damping` hold the block's nodes (`force` and `damping` zeroed by the caller, in a pass of its
     /// own), `tension` its links. Blocks touch disjoint nodes, so they may run in
     /// parallel. Returns the largest tension in each class.
     #[inline(always)]
+    #[allow(clippy::too_many_arguments)]
     pub fn block_links(
         &self,
-        block: usize,
+        node_start: usize,
+        links: (u32, u32),
         position: &[R::V3],
         velocity: &[R::V3],
         force: &mut [R::V3],
         damping: &mut [R::V3],
         tension: &mut [R],
     ) -> [R; 5] {
-        let sched = &self.model.schedule;
-        let n0 = sched.node_ranges[block].0 as usize;
-        add_links::<R>(&self.model.links, sched.link_ranges[block], n0, position, velocity, force, damping, tension)
+        add_links::<R>(&self.model.links, links, node_start, position, velocity, force, damping, tension)
     }
 
     /// The second half of [`ForceModel::evaluate`], once every block's links are in

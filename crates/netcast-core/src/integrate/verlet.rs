@@ -90,14 +90,26 @@ impl<R: Real> VelocityVerlet<R> {
         // then evaluating its interior links at once (one parallel pass, not two):
         // a block's links touch only its own nodes, and the kick is element-wise, so
         // the bits are those of two separate passes.
-        let sched = &forces.model.schedule;
-        let mut tasks = Vec::with_capacity(sched.node_ranges.len());
+        // The nodes and links the step visits: every block of the schedule, or, while
+        // the stored tether past N takes no part ([`Model::active_extent`]; the
+        // environment puts no force on it either), one block without it.
+        let (model, lanes) = (forces.model, forces.lanes);
+        let released = state.payout.iter().map(|p| p.released).max().unwrap_or(0);
+        let extent = if forces.environment.is_inert() { model.active_extent(released) } else { (n, model.links.len()) };
+        let short = extent != (n, model.links.len());
+        let sched = &model.schedule;
+        let ranges: Vec<((u32, u32), (u32, u32))> = if short {
+            vec![((0, extent.0 as u32), (0, extent.1 as u32))]
+        } else {
+            sched.node_ranges.iter().copied().zip(sched.link_ranges.iter().copied()).collect()
+        };
+        let mut tasks = Vec::with_capacity(ranges.len());
         {
             let (mut x, mut v, mut p) = (&mut state.position[..], &mut state.velocity[..], &mut self.predicted[..]);
             let (mut f, mut d, mut t) =
                 (&mut evaluation.force[..], &mut evaluation.damping_force[..], &mut evaluation.tension[..]);
             let (mut im, mut v0) = (&state.inverse_mass[..], &start[..]);
-            for (k, (&(n0, n1), &(l0, l1))) in sched.node_ranges.iter().zip(&sched.link_ranges).enumerate() {
+            for &((n0, n1), (l0, l1)) in &ranges {
                 let (nn, nl) = ((n1 - n0) as usize, (l1 - l0) as usize);
                 let (xk, xr) = std::mem::take(&mut x).split_at_mut(nn);
                 let (vk, vr) = std::mem::take(&mut v).split_at_mut(nn);
@@ -108,40 +120,42 @@ impl<R: Real> VelocityVerlet<R> {
                 let (ik, ir) = im.split_at(nn);
                 let (v0k, v0r) = v0.split_at(nn);
                 (x, v, p, f, d, t, im, v0) = (xr, vr, pr, fr, dr, tr, ir, v0r);
-                tasks.push((k, Kick { x: xk, v0: v0k, v: vk, p: pk, f: fk, im: ik }, dk, tk));
+                tasks.push((n0 as usize, (l0, l1), Kick { x: xk, v0: v0k, v: vk, p: pk, f: fk, im: ik }, dk, tk));
             }
         }
-        let block = |(k, kick, d, t): (usize, Kick<'_, R>, &mut [R::V3], &mut [R])| {
+        #[allow(clippy::type_complexity)]
+        let block = |(n0, links, kick, d, t): (usize, (u32, u32), Kick<'_, R>, &mut [R::V3], &mut [R])| {
             first_kick::<R>(kick.x, kick.v0, kick.v, kick.p, kick.f, d, kick.im, half, dt_r);
-            forces.block_links(k, kick.x, kick.p, kick.f, d, t)
+            forces.block_links(n0, links, kick.x, kick.p, kick.f, d, t)
         };
         let max = crate::forces::links_of_blocks(tasks, block);
         let t = state.time + dt;
         forces.finish(state, t, &state.position, &self.predicted, evaluation, max);
         // The last kick over the same node blocks, so that each thread finds its
         // nodes in its own cache; with the sums of the energy budget in the same pass.
-        let (model, lanes) = (forces.model, forces.lanes);
         let (f, im, x, d1) = (&evaluation.force, &state.inverse_mass, &state.position, &evaluation.damping_force);
         let v0 = &start[..];
         let q = R::splat(0.25 * dt);
+        let velocity = &mut state.velocity;
         let out = match sums {
-            Some(d0) => Some(crate::parallel::reduce_node_blocks_mut(
-                model,
-                &mut state.velocity,
-                |r, v| {
-                    let r2 = r.clone();
-                    let end = (&f[r2.clone()], &im[r2.clone()], &x[r2.clone()], &d1[r2.clone()]);
-                    last_kick_with_sums::<R>(model, lanes, r.start, half, q, v, end, (&v0[r2.clone()], &d0[r2]))
-                },
-                NodeSums::join,
-            )),
+            Some(d0) => {
+                let kick = |r: std::ops::Range<usize>, v: &mut [R::V3]| {
+                    let end = (&f[r.clone()], &im[r.clone()], &x[r.clone()], &d1[r.clone()]);
+                    last_kick_with_sums::<R>(model, lanes, r.start, half, q, v, end, (&v0[r.clone()], &d0[r]))
+                };
+                Some(if short {
+                    kick(0..extent.0, &mut velocity[..extent.0])
+                } else {
+                    crate::parallel::reduce_node_blocks_mut(model, velocity, kick, NodeSums::join)
+                })
+            }
             None => {
-                crate::parallel::reduce_node_blocks_mut(
-                    model,
-                    &mut state.velocity,
-                    |r, v| last_kick::<R>(v, &f[r.clone()], &im[r], half),
-                    |_, _| (),
-                );
+                let kick = |r: std::ops::Range<usize>, v: &mut [R::V3]| last_kick::<R>(v, &f[r.clone()], &im[r], half);
+                if short {
+                    kick(0..extent.0, &mut velocity[..extent.0]);
+                } else {
+                    crate::parallel::reduce_node_blocks_mut(model, velocity, kick, |_, _| ());
+                }
                 None
             }
         };
