@@ -228,12 +228,19 @@ fn last_kick_with_sums<R: Real>(
     (f, im, x, d1): (&[R::V3], &[R], &[R::V3], &[R::V3]),
     (v0, d0): (&[R::V3], &[R::V3]),
 ) -> NodeSums<R> {
+    let n = v.len();
+    let (f, im, x, d1, v0, d0) = (&f[..n], &im[..n], &x[..n], &d1[..n], &v0[..n], &d0[..n]);
     let mut sums = NodeSums::zero();
-    let net = model.net_node_count;
-    for (j, v) in v.iter_mut().enumerate() {
-        *v += f[j] * (im[j] * half);
-        let i = first + j;
-        sums.add_node(model, lanes, i, i < net, q, (v0[j], d0[j]), (*v, d1[j], x[j]));
+    // The net's nodes (which count in its centre of mass) come first: two loops in
+    // index order, without a test per node.
+    let split = model.net_node_count.clamp(first, first + n) - first;
+    for j in 0..split {
+        v[j] += f[j] * (im[j] * half);
+        sums.add_node(model, lanes, first + j, true, q, (v0[j], d0[j]), (v[j], d1[j], x[j]));
+    }
+    for j in split..n {
+        v[j] += f[j] * (im[j] * half);
+        sums.add_node(model, lanes, first + j, false, q, (v0[j], d0[j]), (v[j], d1[j], x[j]));
     }
     sums
 }
