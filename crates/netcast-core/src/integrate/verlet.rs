@@ -97,19 +97,19 @@ impl<R: Real> VelocityVerlet<R> {
         let released = state.payout.iter().map(|p| p.released).max().unwrap_or(0);
         let extent = if forces.environment.is_inert() { model.active_extent(released) } else { (n, model.links.len()) };
         let short = extent != (n, model.links.len());
-        let sched = &model.schedule;
-        let ranges: Vec<((u32, u32), (u32, u32))> = if short {
-            vec![((0, extent.0 as u32), (0, extent.1 as u32))]
-        } else {
-            sched.node_ranges.iter().copied().zip(sched.link_ranges.iter().copied()).collect()
+        #[allow(clippy::type_complexity)]
+        let block = |(n0, links, kick, d, t): (usize, (u32, u32), Kick<'_, R>, &mut [R::V3], &mut [R])| {
+            first_kick::<R>(kick.x, kick.v0, kick.v, kick.p, kick.f, d, kick.im, half, dt_r);
+            forces.block_links(n0, links, kick.x, kick.p, kick.f, d, t)
         };
-        let mut tasks = Vec::with_capacity(ranges.len());
-        {
+        let sched = &model.schedule;
+        let max = if sched.is_parallel() && !short {
+            let mut tasks = Vec::with_capacity(sched.node_ranges.len());
             let (mut x, mut v, mut p) = (&mut state.position[..], &mut state.velocity[..], &mut self.predicted[..]);
             let (mut f, mut d, mut t) =
                 (&mut evaluation.force[..], &mut evaluation.damping_force[..], &mut evaluation.tension[..]);
             let (mut im, mut v0) = (&state.inverse_mass[..], &start[..]);
-            for &((n0, n1), (l0, l1)) in &ranges {
+            for (&(n0, n1), &(l0, l1)) in sched.node_ranges.iter().zip(&sched.link_ranges) {
                 let (nn, nl) = ((n1 - n0) as usize, (l1 - l0) as usize);
                 let (xk, xr) = std::mem::take(&mut x).split_at_mut(nn);
                 let (vk, vr) = std::mem::take(&mut v).split_at_mut(nn);
@@ -122,13 +122,20 @@ impl<R: Real> VelocityVerlet<R> {
                 (x, v, p, f, d, t, im, v0) = (xr, vr, pr, fr, dr, tr, ir, v0r);
                 tasks.push((n0 as usize, (l0, l1), Kick { x: xk, v0: v0k, v: vk, p: pk, f: fk, im: ik }, dk, tk));
             }
-        }
-        #[allow(clippy::type_complexity)]
-        let block = |(n0, links, kick, d, t): (usize, (u32, u32), Kick<'_, R>, &mut [R::V3], &mut [R])| {
-            first_kick::<R>(kick.x, kick.v0, kick.v, kick.p, kick.f, d, kick.im, half, dt_r);
-            forces.block_links(n0, links, kick.x, kick.p, kick.f, d, t)
+            crate::forces::links_of_blocks(tasks, block)
+        } else {
+            // One block: every node and link, or those of the extent.
+            let (nn, nl) = extent;
+            let kick = Kick {
+                x: &mut state.position[..nn],
+                v0: &start[..nn],
+                v: &mut state.velocity[..nn],
+                p: &mut self.predicted[..nn],
+                f: &mut evaluation.force[..nn],
+                im: &state.inverse_mass[..nn],
+            };
+            block((0, (0, nl as u32), kick, &mut evaluation.damping_force[..nn], &mut evaluation.tension[..nl]))
         };
-        let max = crate::forces::links_of_blocks(tasks, block);
         let t = state.time + dt;
         forces.finish(state, t, &state.position, &self.predicted, evaluation, max);
         // The last kick over the same node blocks, so that each thread finds its
