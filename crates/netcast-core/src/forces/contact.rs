@@ -350,6 +350,97 @@ pub struct TargetPose<'a> {
 /// shrinks to 0.618^48 ~ 1e-10 of the segment).
 const SEARCH_STEPS: usize = 48;
 
+/// The deepest point of the segment `pa + s d`, `s` in [0, 1], in a box of half
+/// extents `h` centred on the origin (body axes): `(s, phi, g)`, exact.
+///
+/// `phi >= m = max_i (|p_i| - h_i)` everywhere, with equality inside the box, so
+/// where the segment enters the box its deepest point minimises `m` along it: the
+/// largest of six affine functions of `s`, the face planes' signed distances
+/// `f_j(s) = c_j + e_j s` (`c_j = sigma pa_i - h_i`, `e_j = sigma d_i`). That
+/// minimum `v` lies at an end or where a decreasing `f_j` meets an increasing one
+/// (at most 9 such points); all of them are tried. The points where every `f_j`
+/// is at most `v` form an interval (a single point unless the segment runs
+/// parallel to the deepest face), and `s` is its middle. At an end, or on a face,
+/// `g` is that face's normal; where a decreasing and an increasing face meet, `g`
+/// is the combination of their normals that is normal to the segment
+/// (`g . d = 0`, the stationarity of the minimum). When `m >= 0` along the whole
+/// segment it misses the box's interior, and `phi = v >= 0` says so.
+fn box_deepest(h: DVec3, pa: DVec3, d: DVec3) -> (f64, f64, DVec3) {
+    let (mut c, mut e) = ([0.0f64; 6], [0.0f64; 6]);
+    for i in 0..3 {
+        c[2 * i] = pa[i] - h[i];
+        e[2 * i] = d[i];
+        c[2 * i + 1] = -pa[i] - h[i];
+        e[2 * i + 1] = -d[i];
+    }
+    // The largest face function at s and its face.
+    let m = |s: f64| -> (f64, usize) {
+        let mut best = (c[0] + e[0] * s, 0);
+        for j in 1..6 {
+            let v = c[j] + e[j] * s;
+            if v > best.0 {
+                best = (v, j);
+            }
+        }
+        best
+    };
+    let normal = |j: usize| {
+        let mut n = DVec3::ZERO;
+        n[j / 2] = if j % 2 == 0 { 1.0 } else { -1.0 };
+        n
+    };
+    let (m0, j0) = m(0.0);
+    if d == DVec3::ZERO {
+        return (0.0, m0, normal(j0)); // a lone node
+    }
+    // The ends, then each crossing of a decreasing and an increasing face
+    // function: the lowest, with the pair that crosses there.
+    let (mut s, mut v, mut pair) = (0.0, m0, None);
+    let m1 = m(1.0).0;
+    if m1 < v {
+        (s, v) = (1.0, m1);
+    }
+    for k in (0..6).filter(|&k| e[k] < 0.0) {
+        for l in (0..6).filter(|&l| e[l] > 0.0) {
+            let x = (c[k] - c[l]) / (e[l] - e[k]);
+            if x > 0.0 && x < 1.0 {
+                let mx = m(x).0;
+                if mx < v {
+                    (s, v, pair) = (x, mx, Some((k, l)));
+                }
+            }
+        }
+    }
+    if v >= 0.0 {
+        return (s, v, normal(m(s).1)); // no point inside
+    }
+    // A flat minimum: the interval where every face function is at most v, when a
+    // face parallel to the segment is the top one in its middle.
+    let (mut lo, mut hi) = (0.0f64, 1.0f64);
+    for j in 0..6 {
+        if e[j] > 0.0 {
+            hi = hi.min((v - c[j]) / e[j]);
+        } else if e[j] < 0.0 {
+            lo = lo.max((v - c[j]) / e[j]);
+        }
+    }
+    if hi > lo {
+        let mid = 0.5 * (lo + hi);
+        let (vm, km) = m(mid);
+        if e[km] == 0.0 {
+            return (mid, vm, normal(km));
+        }
+    }
+    let Some((down, up)) = pair else {
+        return (s, v, normal(m(s).1)); // an end
+    };
+    // A ridge: the combination of the two normals that is normal to the segment.
+    let lambda = e[up] / (e[up] - e[down]);
+    let g = normal(down) * lambda + normal(up) * (1.0 - lambda);
+    // Opposite faces equally near (a saddle): g vanishes; keep a normal.
+    (s, v, if g.length_squared() > 1e-24 { g } else { normal(m(s).1) })
+}
+
 impl TargetPose<'_> {
     /// The deepest point of the body-axes segment `pa + s (pb - pa)`: `(s, phi, g)`,
     /// with `g` the gradient of `phi` there along the segment's normal plane (the
@@ -365,7 +456,8 @@ impl TargetPose<'_> {
                     0.0
                 }
             }
-            _ => {
+            Shape::Box { half_extents } => return box_deepest(half_extents, pa, d),
+            Shape::Cylinder { .. } => {
                 let f = |s: f64| self.shape.distance(pa + d * s).0;
                 let g = 0.5 * (5f64.sqrt() - 1.0);
                 let (mut lo, mut hi) = (0.0f64, 1.0f64);
@@ -466,7 +558,7 @@ impl TargetPose<'_> {
             } else {
                 (to_body * (xa - b.position), to_body * (xb - b.position))
             };
-            if a != bn && !sphere {
+            if a != bn && matches!(self.shape, Shape::Cylinder { .. }) {
                 // Lipschitz test: phi >= (phi_a + phi_b - l) / 2 along the segment.
                 let l = (pb - pa).length();
                 let (fa, fb) = (self.shape.distance(pa).0, self.shape.distance(pb).0);
@@ -581,7 +673,8 @@ mod tests {
         assert_eq!(c.distance(DVec3::new(0.0, 0.0, -2.5)), (0.5, -DVec3::Z));
     }
 
-    /// The deepest point of a segment across a box's face, found by the search.
+    /// The deepest point of a segment across a box's face: the segment runs
+    /// parallel to it, and the deepest point is the middle of its flat part.
     #[test]
     fn deepest_point_of_a_segment_across_a_box() {
         let shape = Shape::Box { half_extents: DVec3::ONE };
@@ -597,7 +690,100 @@ mod tests {
         let (s, phi, n) = t.deepest(DVec3::new(-3.0, 0.0, 0.9), DVec3::new(5.0, 0.0, 0.9));
         assert!((phi + 0.1).abs() < 1e-9, "{phi}");
         assert_eq!(n, DVec3::Z);
+        // Flat along x in [-0.9, 0.9]: its middle.
         let x = -3.0 + 8.0 * s;
-        assert!(x.abs() <= 1.0, "{x}");
+        assert!(x.abs() <= 1e-15, "{x}");
+    }
+
+    /// The smallest signed distance on the segment `pa + s d` by brute force: 4001
+    /// evenly spaced samples, then 8 rounds that sample the two cells about the best
+    /// sample so far at 401 points (each round shrinks the bracket 200-fold, to
+    /// below 1e-16 of the segment; valid because `phi` of a convex body is convex
+    /// along a line, so its minimum lies within a cell of the best sample).
+    fn brute_force_min(shape: &Shape, pa: DVec3, d: DVec3) -> f64 {
+        let f = |s: f64| shape.distance(pa + d * s).0;
+        let (mut lo, mut hi, mut n) = (0.0f64, 1.0f64, 4000);
+        let (mut best, mut at) = (f64::INFINITY, 0.0);
+        for _ in 0..9 {
+            let h = (hi - lo) / n as f64;
+            for i in 0..=n {
+                let s = (lo + h * i as f64).min(1.0);
+                let v = f(s);
+                if v < best {
+                    (best, at) = (v, s);
+                }
+            }
+            (lo, hi, n) = ((at - h).max(0.0), (at + h).min(1.0), 400);
+        }
+        best
+    }
+
+    use proptest::prelude::*;
+
+    /// A segment against a box of half extents `h`: `kind` 0 has both ends inside,
+    /// 1 one end inside, 2 both anywhere within three times the box, 3 the same but
+    /// parallel to the z faces (a flat minimum); `u`, `w` in [-1, 1]^3 place them.
+    fn box_segment(h: DVec3, kind: u8, u: DVec3, w: DVec3) -> (DVec3, DVec3) {
+        match kind {
+            0 => (u * h * 0.999, w * h * 0.999),
+            1 => (u * h * 0.999, w * h * 3.0),
+            2 => (u * h * 3.0, w * h * 3.0),
+            _ => (u * h * 3.0, DVec3::new(w.x * h.x * 3.0, w.y * h.y * 3.0, u.z * h.z * 3.0)),
+        }
+    }
+
+    fn unit_cube() -> impl Strategy<Value = DVec3> {
+        (-1.0f64..1.0, -1.0f64..1.0, -1.0f64..1.0).prop_map(|(x, y, z)| DVec3::new(x, y, z))
+    }
+
+    proptest! {
+        #![proptest_config(ProptestConfig::with_cases(4000))]
+
+        /// Bound: the exact deepest point of a segment in a box is as deep as a
+        /// brute-force search finds, within 1e-12 m (boxes of 0.2 to 2 m, segments
+        /// up to 21 m), and its `g` is the gradient of the segment's depth under a
+        /// translation (central differences of the brute force at 1e-6 m, within
+        /// 1e-6). A segment that stays outside gives no contact (`phi >= 0`).
+        #[test]
+        fn exact_deepest_point_in_a_box_matches_brute_force(
+            h in (0.2f64..2.0, 0.2f64..2.0, 0.2f64..2.0).prop_map(|(x, y, z)| DVec3::new(x, y, z)),
+            kind in 0u8..4,
+            u in unit_cube(),
+            w in unit_cube(),
+            t in unit_cube(),
+        ) {
+            let shape = Shape::Box { half_extents: h };
+            let (pa, pb) = box_segment(h, kind, u, w);
+            let d = pb - pa;
+            let (s, phi, g) = box_deepest(h, pa, d);
+            let reference = brute_force_min(&shape, pa, d);
+            prop_assert!((0.0..=1.0).contains(&s));
+            if reference > 1e-12 {
+                prop_assert!(phi >= 0.0, "outside, yet phi = {phi}");
+                return Ok(());
+            }
+            if phi >= 0.0 {
+                prop_assert!(reference >= -1e-12, "missed a depth of {reference}");
+                return Ok(());
+            }
+            let at = shape.distance(pa + d * s).0;
+            prop_assert!((at - phi).abs() <= 1e-12, "phi {phi} but {at} at s = {s}");
+            prop_assert!((phi - reference).abs() <= 1e-12, "phi {phi}, brute force {reference}");
+            // The gradient: the depth's change under a translation t of the segment.
+            // Where the depth has a kink (one-sided slopes that differ), g . t lies
+            // between them.
+            let eps = 1e-6;
+            let ahead = (brute_force_min(&shape, pa + t * eps, d) - reference) / eps;
+            let behind = (reference - brute_force_min(&shape, pa - t * eps, d)) / eps;
+            // Opposite faces equally near (a saddle), where g keeps a face normal.
+            let saddle = g.length() == 1.0 && s > 0.0 && s < 1.0 && (pa + d * s).dot(g).abs() < 1e-9;
+            let gt = g.dot(t);
+            if !saddle {
+                prop_assert!(
+                    gt >= ahead.min(behind) - 1e-6 && gt <= ahead.max(behind) + 1e-6,
+                    "g {g} . t = {gt}, slopes {behind} and {ahead}"
+                );
+            }
+        }
     }
 }
