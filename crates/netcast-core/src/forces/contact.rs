@@ -264,21 +264,33 @@ impl ContactLaw {
     /// ```
     #[inline]
     pub fn force(&self, delta: f64, n: DVec3, u: DVec3, m_eff: f64) -> ContactForce {
+        let (elastic, damping, friction) = self.parts(delta, n, u, m_eff);
+        ContactForce { elastic: n * elastic, damping: n * damping, friction }
+    }
+
+    /// [`ContactLaw::force`] as the normal force's elastic and damping magnitudes
+    /// (N, along `n`) and the friction (N).
+    #[inline]
+    fn parts(&self, delta: f64, n: DVec3, u: DVec3, m_eff: f64) -> (f64, f64, DVec3) {
         let un = u.dot(n);
         let root = (self.stiffness * m_eff).sqrt();
         let elastic = self.stiffness * delta;
         let damping = -2.0 * self.damping_ratio * root * un;
         let normal = elastic + damping;
-        let ut = u - n * un;
-        let slip = ut.length();
-        let friction = if self.friction > 0.0 && slip > 0.0 && normal > 0.0 {
-            let stick = 2.0 * root;
-            let cap = self.friction * normal / slip;
-            -ut * stick.min(cap)
+        let friction = if self.friction > 0.0 && normal > 0.0 {
+            let ut = u - n * un;
+            let (stick, limit, slip2) = (2.0 * root, self.friction * normal, ut.length_squared());
+            // The stick force c_t |u_t| below the limit mu N, compared squared: the
+            // slip speed's square root only when sliding.
+            if stick * stick * slip2 <= limit * limit {
+                -ut * stick
+            } else {
+                -ut * (limit / slip2.sqrt())
+            }
         } else {
             DVec3::ZERO
         };
-        ContactForce { elastic: n * elastic, damping: n * damping, friction }
+        (elastic, damping, friction)
     }
 }
 
@@ -298,7 +310,7 @@ pub struct ContactPoint {
 }
 
 /// Everything the contact of one flight produces at one state.
-#[derive(Clone, Debug, Default, PartialEq)]
+#[derive(Debug, Default)]
 pub struct ContactSet {
     /// The contacts, in link order then lone-node order.
     pub points: Vec<ContactPoint>,
@@ -308,6 +320,58 @@ pub struct ContactSet {
     pub body_torque: ContactForce,
     /// Elastic energy of the contacts, J.
     pub elastic_energy: f64,
+    /// The broad phase's memory for the next pass into this set (not part of the
+    /// result: a clone starts without it, and equality ignores it).
+    candidates: Candidates,
+}
+
+impl Clone for ContactSet {
+    fn clone(&self) -> ContactSet {
+        let mut c = ContactSet::default();
+        c.clone_from(self);
+        c
+    }
+    /// Copies the result into `self`'s buffers; `self` forgets its broad phase.
+    fn clone_from(&mut self, source: &ContactSet) {
+        self.points.clone_from(&source.points);
+        self.body_force = source.body_force;
+        self.body_torque = source.body_torque;
+        self.elastic_energy = source.elastic_energy;
+        self.candidates.radius = 0.0;
+    }
+}
+
+impl PartialEq for ContactSet {
+    fn eq(&self, other: &ContactSet) -> bool {
+        self.points == other.points
+            && self.body_force == other.body_force
+            && self.body_torque == other.body_torque
+            && self.elastic_energy == other.elastic_energy
+    }
+}
+
+/// Margin of the broad phase's candidate list, as a fraction of the target's
+/// bounding radius: a segment farther than `(1 + BROAD_MARGIN) r` from the centre
+/// is left out of the passes until some node has moved `BROAD_MARGIN r / 2`
+/// relative to the centre (a Verlet list; 0.25 keeps the list short, and at the
+/// reference net's 10 m/s a 1 m target's list lasts some 0.0125 s, over 1000
+/// steps of 1e-5 s).
+const BROAD_MARGIN: f64 = 0.1;
+
+/// The broad phase's memory: the segments (by index) that lay within `radius` of
+/// the target's centre when it was built, and the net's nodes and the centre then.
+#[derive(Clone, Debug, Default)]
+struct Candidates {
+    /// Indices into the segments, in order.
+    segments: Vec<u32>,
+    /// Positions of the segments' nodes, m.
+    nodes: Vec<DVec3>,
+    /// The target's centre, m.
+    centre: DVec3,
+    /// The bounding radius it was built for, m (0: none built).
+    radius: f64,
+    /// How many segments there were.
+    count: usize,
 }
 
 impl ContactSet {
@@ -544,6 +608,35 @@ impl TargetPose<'_> {
         let b = self.body;
         let r = self.shape.bounding_radius();
         let reach = 2.0 * r * r;
+        // The candidate list: kept while no node has moved half the margin
+        // relative to the centre since it was built (no segment outside it can
+        // then come within r), else built again.
+        let mut list = std::mem::take(&mut out.candidates);
+        let margin = BROAD_MARGIN * r;
+        let shift = b.position - list.centre;
+        let limit = 0.25 * margin * margin;
+        let valid = list.radius == r
+            && list.count == segments.len()
+            && list.nodes.len() == segment_nodes.len()
+            && segment_nodes
+                .iter()
+                .zip(&list.nodes)
+                .all(|(&i, &x0)| (position(i as usize) - x0 - shift).length_squared() <= limit);
+        if !valid {
+            let far = (r + margin) * (r + margin);
+            list.segments.clear();
+            for (j, &(a, bn)) in segments.iter().enumerate() {
+                let (ra, d) = (position(a as usize) - b.position, position(bn as usize) - position(a as usize));
+                let l2 = d.length_squared();
+                let s = if l2 > 0.0 { (-ra.dot(d) / l2).clamp(0.0, 1.0) } else { 0.0 };
+                if (ra + d * s).length_squared() < far {
+                    list.segments.push(j as u32);
+                }
+            }
+            list.nodes.clear();
+            list.nodes.extend(segment_nodes.iter().map(|&i| position(i as usize)));
+            (list.centre, list.radius, list.count) = (b.position, r, segments.len());
+        }
         let to_body: DQuat = b.orientation.inverse();
         let im_body = if self.fixed { 0.0 } else { 1.0 / self.mass.mass };
         let omega = if self.fixed { DVec3::ZERO } else { b.omega_world(self.mass) };
@@ -553,37 +646,40 @@ impl TargetPose<'_> {
         // `near`: for a sphere, the deepest point (s, its offset from the centre),
         // which the broad phase has found already.
         let mut add = |a: u32, bn: u32, xa: DVec3, xb: DVec3, near: Option<(f64, DVec3)>| {
-            let (pa, pb) = if sphere {
-                (xa - b.position, xb - b.position)
-            } else {
-                (to_body * (xa - b.position), to_body * (xb - b.position))
-            };
-            if a != bn && matches!(self.shape, Shape::Cylinder { .. }) {
-                // Lipschitz test: phi >= (phi_a + phi_b - l) / 2 along the segment.
-                let l = (pb - pa).length();
-                let (fa, fb) = (self.shape.distance(pa).0, self.shape.distance(pb).0);
-                if fa + fb - l > 0.0 {
-                    return;
-                }
-            }
-            let (s, phi, g) = match (near, *self.shape) {
+            // The normal n and the depth's gradient length |g| (1 but on a ridge).
+            let (s, phi, n, gl) = match (near, *self.shape) {
                 (Some((s, q)), Shape::Sphere { radius }) => {
                     let l = q.length();
-                    (s, l - radius, if l > 0.0 { q / l } else { DVec3::Z })
+                    (s, l - radius, if l > 0.0 { q * (1.0 / l) } else { DVec3::Z }, 1.0)
                 }
-                _ => self.deepest(pa, pb),
+                _ => {
+                    let (pa, pb) = if sphere {
+                        (xa - b.position, xb - b.position)
+                    } else {
+                        (to_body * (xa - b.position), to_body * (xb - b.position))
+                    };
+                    if a != bn && matches!(self.shape, Shape::Cylinder { .. }) {
+                        // Lipschitz test: phi >= (phi_a + phi_b - l) / 2 along the segment.
+                        let l = (pb - pa).length();
+                        let (fa, fb) = (self.shape.distance(pa).0, self.shape.distance(pb).0);
+                        if fa + fb - l > 0.0 {
+                            return;
+                        }
+                    }
+                    let (s, phi, g) = self.deepest(pa, pb);
+                    let gl = g.length();
+                    (s, phi, if sphere { g / gl } else { b.orientation * (g / gl) }, gl)
+                }
             };
             if phi >= 0.0 {
                 return;
             }
-            let gl = g.length();
             let (ia, ib) = (inverse_mass(a as usize), inverse_mass(bn as usize));
             let inv = if a == bn { ia + im_body } else { (1.0 - s) * (1.0 - s) * ia + s * s * ib + im_body };
             if inv == 0.0 {
                 return; // nothing here can move
             }
             let depth = -phi;
-            let n = if sphere { g / gl } else { b.orientation * (g / gl) };
             let p = xa + (xb - xa) * s;
             let v_net = if a == bn {
                 velocity(a as usize)
@@ -593,26 +689,23 @@ impl TargetPose<'_> {
             let arm = p - b.position;
             let v_body = if self.fixed { DVec3::ZERO } else { b.velocity + omega.cross(arm) };
             // The elastic force k delta g: the gradient of k delta^2 / 2.
-            let f = law.force(depth * gl, n, v_net - v_body, 1.0 / inv);
+            let (elastic, damping, friction) = law.parts(depth * gl, n, v_net - v_body, 1.0 / inv);
+            let f = ContactForce { elastic: n * elastic, damping: n * damping, friction };
             out.body_force.elastic -= f.elastic;
             out.body_force.damping -= f.damping;
             out.body_force.friction -= f.friction;
-            out.body_torque.elastic -= arm.cross(f.elastic);
-            out.body_torque.damping -= arm.cross(f.damping);
+            // The normal parts' torques share arm x n.
+            let an = arm.cross(n);
+            out.body_torque.elastic -= an * elastic;
+            out.body_torque.damping -= an * damping;
             out.body_torque.friction -= arm.cross(f.friction);
             out.elastic_energy += 0.5 * law.stiffness * depth * depth;
             out.points.push(ContactPoint { a, b: bn, s, depth, force: f });
         };
-        // The box of the segments' nodes holds every segment: when the target's
-        // bounding sphere misses it, no segment can touch.
-        let (mut lo, mut hi) = (DVec3::splat(f64::INFINITY), DVec3::splat(f64::NEG_INFINITY));
-        for &i in segment_nodes {
-            let x = position(i as usize);
-            lo = lo.min(x);
-            hi = hi.max(x);
-        }
-        let near = segment_nodes.is_empty() || (b.position.clamp(lo, hi) - b.position).length_squared() < r * r;
-        for &(a, bn) in segments.iter().take(if near { segments.len() } else { 0 }) {
+        // The segments that pass, then the lone nodes within the bounding sphere,
+        // in one stream (one call of `add`, which the compiler then inlines).
+        let segment_hits = list.segments.iter().filter_map(|&j| {
+            let (a, bn) = segments[j as usize];
             let (xa, xb) = (position(a as usize), position(bn as usize));
             let m = (xa + xb) * 0.5 - b.position;
             // Skip when |m - X| > r + l/2, tested as |m - X|^2 > 2 r^2 + l^2 / 2
@@ -620,25 +713,35 @@ impl TargetPose<'_> {
             let d = xb - xa;
             let l2 = d.length_squared();
             if m.length_squared() > reach + 0.5 * l2 {
-                continue;
+                return None;
             }
             // Then the segment's squared distance from the centre against r^2
-            // (exact for a sphere, and no square root).
+            // (exact for a sphere, and no square root). With t = -ra . d, inside
+            // the segment |q|^2 = |ra|^2 - t^2 / l^2, tested multiplied by l^2:
+            // the division only for a segment that passes.
             let ra = xa - b.position;
-            let s = if l2 > 0.0 { (-ra.dot(d) / l2).clamp(0.0, 1.0) } else { 0.0 };
-            let q = ra + d * s;
-            if q.length_squared() >= r * r {
-                continue;
-            }
-            add(a, bn, xa, xb, Some((s, q)));
-        }
-        for &i in lone {
+            let t = -ra.dot(d);
+            let (s, q) = if t <= 0.0 || l2 == 0.0 {
+                (0.0, ra)
+            } else if t >= l2 {
+                (1.0, ra + d)
+            } else {
+                if ra.length_squared() * l2 - t * t >= r * r * l2 {
+                    return None;
+                }
+                let s = t / l2;
+                (s, ra + d * s)
+            };
+            (q.length_squared() < r * r).then_some((a, bn, xa, xb, Some((s, q))))
+        });
+        let lone_hits = lone.iter().filter_map(|&i| {
             let x = position(i as usize);
-            if (x - b.position).length_squared() > r * r {
-                continue;
-            }
-            add(i, i, x, x, None);
+            ((x - b.position).length_squared() <= r * r).then_some((i, i, x, x, None))
+        });
+        for (a, bn, xa, xb, near) in segment_hits.chain(lone_hits) {
+            add(a, bn, xa, xb, near);
         }
+        out.candidates = list;
     }
 }
 
