@@ -6,9 +6,9 @@
 //! inside), in body axes: a sphere, a box or a cylinder (its axis on body z). Each
 //! thread segment `a-b` touches the target at its deepest point
 //! `p* = a + s* (b - a)`, where `s*` minimises `phi` along the segment (`phi` of a
-//! convex body is convex, so the minimum is unique: closed form for a sphere,
-//! golden-section search otherwise). Its depth is `delta = -phi(p*)` and its normal
-//! `n = grad phi(p*)`, outward. A node with no segment (a lone point mass) touches
+//! convex body is convex: closed form for a sphere, exact for a box and a cylinder
+//! from a handful of candidates, `box_deepest` and `cylinder_deepest`). Its
+//! depth is `delta = -phi(p*)` and its normal `n = grad phi(p*)`, outward. A node with no segment (a lone point mass) touches
 //! with its own depth. A segment whose ends are outside can be held in its middle:
 //! a target smaller than a mesh cell does not slip through between the nodes.
 //!
@@ -410,10 +410,6 @@ pub struct TargetPose<'a> {
     pub body: &'a RigidBody,
 }
 
-/// Golden-section steps of the deepest-point search on a segment (the interval
-/// shrinks to 0.618^48 ~ 1e-10 of the segment).
-const SEARCH_STEPS: usize = 48;
-
 /// The deepest point of the segment `pa + s d`, `s` in [0, 1], in a box of half
 /// extents `h` centred on the origin (body axes): `(s, phi, g)`, exact.
 ///
@@ -505,90 +501,173 @@ fn box_deepest(h: DVec3, pa: DVec3, d: DVec3) -> (f64, f64, DVec3) {
     (s, v, if g.length_squared() > 1e-24 { g } else { normal(m(s).1) })
 }
 
+/// What a candidate for the deepest point of a segment in a cylinder is.
+#[derive(Clone, Copy, PartialEq)]
+enum CylinderPoint {
+    /// An end of the segment.
+    End,
+    /// The point nearest the axis.
+    Radial,
+    /// Where the segment crosses the mid-plane `z = 0` (the end caps equally near).
+    Middle,
+    /// Where the side's distance meets the end cap `sigma z = h`'s.
+    Rim(f64),
+}
+
+/// The deepest point of the segment `pa + s d`, `s` in [0, 1], in a cylinder of
+/// `radius` and `half_length` along body z: `(s, phi, g)`, exact (as
+/// [`box_deepest`]).
+///
+/// `phi >= m = max(rho - R, |z| - h)` everywhere, with equality inside. Along the
+/// segment `rho(s) - R` is convex (the distance from a line) and `|z(s)| - h` is
+/// two affine pieces, so the minimum of `m` lies at an end, at the point nearest
+/// the axis, at `z = 0`, or where `rho(s) = sigma z(s) - h + R` (a quadratic in
+/// `s` once squared: at most 4 points); all of them are tried. A segment parallel
+/// to the deepest surface (an end cap, or the side when it runs along the axis)
+/// takes the middle of its flat part. On the rim, `g` is the combination of the
+/// side's and the cap's normals that is normal to the segment.
+fn cylinder_deepest(radius: f64, half_length: f64, pa: DVec3, d: DVec3) -> (f64, f64, DVec3) {
+    let shape = Shape::Cylinder { radius, half_length };
+    // m at s, and whether an end cap is on top there (else the side).
+    let m = |s: f64| -> (f64, bool) {
+        let p = pa + d * s;
+        let (dr, dz) = ((p.x * p.x + p.y * p.y).sqrt() - radius, p.z.abs() - half_length);
+        if dr > dz {
+            (dr, false)
+        } else {
+            (dz, true)
+        }
+    };
+    if d == DVec3::ZERO {
+        let (phi, n) = shape.distance(pa);
+        return (0.0, phi, n); // a lone node
+    }
+    let (a_xy, e_xy) = (pa.x * pa.x + pa.y * pa.y, d.x * d.x + d.y * d.y);
+    let ae = pa.x * d.x + pa.y * d.y;
+    let mut candidates = [(f64::NAN, CylinderPoint::End); 6];
+    let mut count = 0;
+    let mut push = |s: f64, kind: CylinderPoint| {
+        if s > 0.0 && s < 1.0 {
+            candidates[count] = (s, kind);
+            count += 1;
+        }
+    };
+    if e_xy > 0.0 {
+        push(-ae / e_xy, CylinderPoint::Radial);
+    }
+    if d.z != 0.0 {
+        push(-pa.z / d.z, CylinderPoint::Middle);
+    }
+    for sigma in [1.0, -1.0] {
+        // rho(s)^2 = (w0 + w1 s)^2: A s^2 + 2 B s + C = 0.
+        let (w0, w1) = (sigma * pa.z - half_length + radius, sigma * d.z);
+        let (qa, qb, qc) = (e_xy - w1 * w1, ae - w0 * w1, a_xy - w0 * w0);
+        if qa == 0.0 {
+            if qb != 0.0 {
+                push(-qc / (2.0 * qb), CylinderPoint::Rim(sigma));
+            }
+            continue;
+        }
+        let disc = qb * qb - qa * qc;
+        if disc >= 0.0 {
+            // The two roots without cancellation.
+            let q = -(qb + disc.sqrt().copysign(qb));
+            push(q / qa, CylinderPoint::Rim(sigma));
+            if q != 0.0 {
+                push(qc / q, CylinderPoint::Rim(sigma));
+            }
+        }
+    }
+    let (mut s, mut v, mut kind) = (0.0, m(0.0).0, CylinderPoint::End);
+    let m1 = m(1.0).0;
+    if m1 < v {
+        (s, v) = (1.0, m1);
+    }
+    for &(x, k) in &candidates[..count] {
+        let mx = m(x).0;
+        if mx < v {
+            (s, v, kind) = (x, mx, k);
+        }
+    }
+    let normal = |s: f64| shape.distance(pa + d * s).1;
+    if v >= 0.0 {
+        return (s, v, normal(s)); // no point inside
+    }
+    // A flat minimum: the interval where both the side's and the caps' distances
+    // are at most v, when the one on top in its middle is parallel to the segment.
+    let (mut lo, mut hi) = (0.0f64, 1.0f64);
+    if d.z != 0.0 {
+        let (z0, z1) = ((-(v + half_length) - pa.z) / d.z, ((v + half_length) - pa.z) / d.z);
+        (lo, hi) = (lo.max(z0.min(z1)), hi.min(z0.max(z1)));
+    }
+    if e_xy > 0.0 {
+        let rr = (v + radius) * (v + radius);
+        let disc = ae * ae - e_xy * (a_xy - rr);
+        if disc >= 0.0 {
+            let root = disc.sqrt();
+            (lo, hi) = (lo.max((-ae - root) / e_xy), hi.min((-ae + root) / e_xy));
+        } else {
+            hi = lo; // rounding: no interval
+        }
+    }
+    if hi > lo {
+        let mid = 0.5 * (lo + hi);
+        let (vm, cap) = m(mid);
+        if (cap && d.z == 0.0) || (!cap && e_xy == 0.0) {
+            return (mid, vm, normal(mid));
+        }
+    }
+    let p = pa + d * s;
+    let rho = (p.x * p.x + p.y * p.y).sqrt();
+    let radial = if rho > 0.0 { DVec3::new(p.x / rho, p.y / rho, 0.0) } else { DVec3::X };
+    match kind {
+        CylinderPoint::Radial if !m(s).1 => (s, v, radial),
+        CylinderPoint::Rim(sigma) => {
+            // The side's and the cap's slopes along the segment, of opposite signs
+            // at a minimum on the rim.
+            let (n_cap, e_side, e_cap) = (DVec3::Z * sigma, radial.dot(d), sigma * d.z);
+            if e_side * e_cap < 0.0 {
+                let (down, up, e_down, e_up) =
+                    if e_side < 0.0 { (radial, n_cap, e_side, e_cap) } else { (n_cap, radial, e_cap, e_side) };
+                let lambda = e_up / (e_up - e_down);
+                (s, v, down * lambda + up * (1.0 - lambda))
+            } else {
+                (s, v, normal(s))
+            }
+        }
+        // An end, or the mid-plane (the caps equally near, a saddle: keep a normal).
+        _ => (s, v, normal(s)),
+    }
+}
+
 impl TargetPose<'_> {
     /// The deepest point of the body-axes segment `pa + s (pb - pa)`: `(s, phi, g)`,
     /// with `g` the gradient of `phi` there along the segment's normal plane (the
     /// outward unit normal, but on a ridge a shorter combination of two).
     fn deepest(&self, pa: DVec3, pb: DVec3) -> (f64, f64, DVec3) {
         let d = pb - pa;
-        let s = match *self.shape {
+        match *self.shape {
             Shape::Sphere { .. } => {
                 let l2 = d.length_squared();
-                if l2 > 0.0 {
-                    (-pa.dot(d) / l2).clamp(0.0, 1.0)
-                } else {
-                    0.0
-                }
+                let s = if l2 > 0.0 { (-pa.dot(d) / l2).clamp(0.0, 1.0) } else { 0.0 };
+                let (phi, n) = self.shape.distance(pa + d * s);
+                (s, phi, n)
             }
-            Shape::Box { half_extents } => return box_deepest(half_extents, pa, d),
-            Shape::Cylinder { .. } => {
-                let f = |s: f64| self.shape.distance(pa + d * s).0;
-                let g = 0.5 * (5f64.sqrt() - 1.0);
-                let (mut lo, mut hi) = (0.0f64, 1.0f64);
-                let (mut x1, mut x2) = (hi - g * (hi - lo), lo + g * (hi - lo));
-                let (mut f1, mut f2) = (f(x1), f(x2));
-                for _ in 0..SEARCH_STEPS {
-                    if f1 <= f2 {
-                        hi = x2;
-                        x2 = x1;
-                        f2 = f1;
-                        x1 = hi - g * (hi - lo);
-                        f1 = f(x1);
-                    } else {
-                        lo = x1;
-                        x1 = x2;
-                        f1 = f2;
-                        x2 = lo + g * (hi - lo);
-                        f2 = f(x2);
-                    }
-                }
-                let mid = 0.5 * (lo + hi);
-                // The minimum may sit at an end (the search only approaches it).
-                [0.0, mid, 1.0]
-                    .into_iter()
-                    .fold((0.0, f64::INFINITY), |acc, s| {
-                        let v = f(s);
-                        if v < acc.1 {
-                            (s, v)
-                        } else {
-                            acc
-                        }
-                    })
-                    .0
-            }
-        };
-        let (phi, n) = self.shape.distance(pa + d * s);
-        // Inside a box or a cylinder, phi has ridges (where two faces are equally
-        // near), and the deepest point of a segment across one sits on the ridge.
-        // The gradient of the depth is then the combination g of the two sides'
-        // normals that is normal to the segment (the stationarity of the
-        // minimum), not either normal: only g makes the force that of the
-        // potential k delta^2 / 2, and keeps it from flipping between the faces.
-        if matches!(self.shape, Shape::Sphere { .. }) || s <= 0.0 || s >= 1.0 {
-            return (s, phi, n);
+            Shape::Box { half_extents } => box_deepest(half_extents, pa, d),
+            Shape::Cylinder { radius, half_length } => cylinder_deepest(radius, half_length, pa, d),
         }
-        let eps = 1e-7;
-        let (n0, n1) =
-            (self.shape.distance(pa + d * (s - eps).max(0.0)).1, self.shape.distance(pa + d * (s + eps).min(1.0)).1);
-        let (a0, a1) = (n0.dot(d), n1.dot(d));
-        if n0 != n1 && a0 < 0.0 && a1 > 0.0 {
-            let lambda = a1 / (a1 - a0);
-            let g = n0 * lambda + n1 * (1.0 - lambda);
-            // Opposite faces equally near (a saddle): g vanishes; keep a normal.
-            if g.length_squared() > 1e-24 {
-                return (s, phi, g);
-            }
-        }
-        (s, phi, n)
     }
 
     /// The contacts of a net: its `segments` as (a, b) node pairs with their end
     /// nodes `segment_nodes`, node positions and velocities (m, m/s) and inverse
     /// masses (1/kg, 0 = fixed) by node index, the lone nodes (no segment) after.
-    /// Nothing is looked at when the target's bounding sphere misses the box of
-    /// the segments' nodes. Segments away from the target are skipped by
-    /// two tests against its bounding sphere that need no square root: the
-    /// segment's own bounding sphere, then its distance from the centre.
+    /// Only the segments of the broad phase's list are looked at (those within
+    /// `(1 + BROAD_MARGIN) r` of the centre when it was made; it is made again
+    /// once a node has moved `BROAD_MARGIN r / 2` relative to the centre). Of
+    /// those, segments away from the target are skipped by two tests against its
+    /// bounding sphere that need no square root: the segment's own bounding
+    /// sphere, then its distance from the centre. The result is that of testing
+    /// every segment.
     #[allow(clippy::too_many_arguments)]
     pub fn contacts(
         &self,
@@ -839,14 +918,71 @@ mod tests {
         (-1.0f64..1.0, -1.0f64..1.0, -1.0f64..1.0).prop_map(|(x, y, z)| DVec3::new(x, y, z))
     }
 
+    /// The checks of an exact deepest point `(s, phi, g)` of the segment `pa + s d`
+    /// against [`brute_force_min`]: the depth within 1e-12 m, `phi` that of the
+    /// point at `s`, and `g` the gradient of the segment's depth under a
+    /// translation `t` (one-sided differences of the brute force at 1e-6 m, within
+    /// 1e-6; where the depth has a kink, g . t lies between them). A segment that
+    /// stays outside gives no contact (`phi >= 0`).
+    fn check_deepest(
+        shape: &Shape,
+        pa: DVec3,
+        d: DVec3,
+        found: (f64, f64, DVec3),
+        t: DVec3,
+    ) -> Result<(), TestCaseError> {
+        let (s, phi, g) = found;
+        let reference = brute_force_min(shape, pa, d);
+        prop_assert!((0.0..=1.0).contains(&s));
+        if reference > 1e-12 {
+            prop_assert!(phi >= 0.0, "outside, yet phi = {phi}");
+            return Ok(());
+        }
+        if phi >= 0.0 {
+            prop_assert!(reference >= -1e-12, "missed a depth of {reference}");
+            return Ok(());
+        }
+        let at = shape.distance(pa + d * s).0;
+        prop_assert!((at - phi).abs() <= 1e-12, "phi {phi} but {at} at s = {s}");
+        prop_assert!((phi - reference).abs() <= 1e-12, "phi {phi}, brute force {reference}");
+        let eps = 1e-6;
+        let ahead = (brute_force_min(shape, pa + t * eps, d) - reference) / eps;
+        let behind = (reference - brute_force_min(shape, pa - t * eps, d)) / eps;
+        // Opposite faces equally near (a saddle on the plane through the centre
+        // normal to g), where g keeps a face normal.
+        let saddle = g.length() == 1.0 && s > 0.0 && s < 1.0 && (pa + d * s).dot(g).abs() < 1e-9;
+        let gt = g.dot(t);
+        if !saddle {
+            prop_assert!(
+                gt >= ahead.min(behind) - 1e-6 && gt <= ahead.max(behind) + 1e-6,
+                "g {g} . t = {gt}, slopes {behind} and {ahead}"
+            );
+        }
+        Ok(())
+    }
+
+    /// A segment against a cylinder of radius `r` and half length `h`: `kind` 0
+    /// has both ends inside, 1 one end inside, 2 both anywhere within three times
+    /// the cylinder, 3 the same but parallel to the end caps, 4 parallel to the
+    /// axis (flat minima); `u`, `w` in [-1, 1]^3 place them.
+    fn cylinder_segment(r: f64, h: f64, kind: u8, u: DVec3, w: DVec3) -> (DVec3, DVec3) {
+        // 0.7 < 1 / sqrt 2: the square in the disc.
+        let (inside, around) = (DVec3::new(0.7 * r, 0.7 * r, 0.999 * h), DVec3::new(3.0 * r, 3.0 * r, 3.0 * h));
+        match kind {
+            0 => (u * inside, w * inside),
+            1 => (u * inside, w * around),
+            2 => (u * around, w * around),
+            3 => (u * around, DVec3::new(w.x, w.y, u.z) * around),
+            _ => (u * around, DVec3::new(u.x, u.y, w.z) * around),
+        }
+    }
+
     proptest! {
         #![proptest_config(ProptestConfig::with_cases(4000))]
 
-        /// Bound: the exact deepest point of a segment in a box is as deep as a
-        /// brute-force search finds, within 1e-12 m (boxes of 0.2 to 2 m, segments
-        /// up to 21 m), and its `g` is the gradient of the segment's depth under a
-        /// translation (central differences of the brute force at 1e-6 m, within
-        /// 1e-6). A segment that stays outside gives no contact (`phi >= 0`).
+        /// Bound: the exact deepest point of a segment in a box agrees with a
+        /// brute-force search within 1e-12 m (boxes of 0.2 to 2 m, segments up to
+        /// 21 m), and its `g` is the depth's gradient ([`check_deepest`]).
         #[test]
         fn exact_deepest_point_in_a_box_matches_brute_force(
             h in (0.2f64..2.0, 0.2f64..2.0, 0.2f64..2.0).prop_map(|(x, y, z)| DVec3::new(x, y, z)),
@@ -855,38 +991,24 @@ mod tests {
             w in unit_cube(),
             t in unit_cube(),
         ) {
-            let shape = Shape::Box { half_extents: h };
             let (pa, pb) = box_segment(h, kind, u, w);
-            let d = pb - pa;
-            let (s, phi, g) = box_deepest(h, pa, d);
-            let reference = brute_force_min(&shape, pa, d);
-            prop_assert!((0.0..=1.0).contains(&s));
-            if reference > 1e-12 {
-                prop_assert!(phi >= 0.0, "outside, yet phi = {phi}");
-                return Ok(());
-            }
-            if phi >= 0.0 {
-                prop_assert!(reference >= -1e-12, "missed a depth of {reference}");
-                return Ok(());
-            }
-            let at = shape.distance(pa + d * s).0;
-            prop_assert!((at - phi).abs() <= 1e-12, "phi {phi} but {at} at s = {s}");
-            prop_assert!((phi - reference).abs() <= 1e-12, "phi {phi}, brute force {reference}");
-            // The gradient: the depth's change under a translation t of the segment.
-            // Where the depth has a kink (one-sided slopes that differ), g . t lies
-            // between them.
-            let eps = 1e-6;
-            let ahead = (brute_force_min(&shape, pa + t * eps, d) - reference) / eps;
-            let behind = (reference - brute_force_min(&shape, pa - t * eps, d)) / eps;
-            // Opposite faces equally near (a saddle), where g keeps a face normal.
-            let saddle = g.length() == 1.0 && s > 0.0 && s < 1.0 && (pa + d * s).dot(g).abs() < 1e-9;
-            let gt = g.dot(t);
-            if !saddle {
-                prop_assert!(
-                    gt >= ahead.min(behind) - 1e-6 && gt <= ahead.max(behind) + 1e-6,
-                    "g {g} . t = {gt}, slopes {behind} and {ahead}"
-                );
-            }
+            check_deepest(&Shape::Box { half_extents: h }, pa, pb - pa, box_deepest(h, pa, pb - pa), t)?;
+        }
+
+        /// Bound: the same for a cylinder (radius and half length 0.2 to 2 m),
+        /// within 1e-12 m.
+        #[test]
+        fn exact_deepest_point_in_a_cylinder_matches_brute_force(
+            r in 0.2f64..2.0,
+            h in 0.2f64..2.0,
+            kind in 0u8..5,
+            u in unit_cube(),
+            w in unit_cube(),
+            t in unit_cube(),
+        ) {
+            let (pa, pb) = cylinder_segment(r, h, kind, u, w);
+            let shape = Shape::Cylinder { radius: r, half_length: h };
+            check_deepest(&shape, pa, pb - pa, cylinder_deepest(r, h, pa, pb - pa), t)?;
         }
     }
 }
