@@ -639,7 +639,12 @@ impl<R: Real> Simulation<R> {
         }
         self.state.time = self.step as f64 * self.dt;
         // Energy integrals over the step: the work each force did in the scheme
-        // (see metrics::energy).
+        // (see metrics::energy). The contact's first, while `previous_velocity`
+        // still holds the start of the step (the node pass below leaves it
+        // holding the end, for the next step).
+        if !self.current.target.is_empty() {
+            self.contact_work(0.25 * self.dt);
+        }
         let (old, new) = (&self.previous, &self.current);
         let (v0, v1) = (&self.previous_velocity, &self.state.velocity);
         let q = 0.25 * self.dt;
@@ -682,9 +687,6 @@ impl<R: Real> Simulation<R> {
         d.belt_work += belt_work;
         d.brake += brake;
         d.environment_work += environment;
-        if !self.current.target.is_empty() {
-            self.contact_work(q);
-        }
         // The rest is serial: keep an idle worker awake for the next step's block pass.
         crate::parallel::keep_awake(self.model.schedule.is_parallel(), || self.commit_step(net_mass, moment));
         match self.failed.iter().find_map(Option::as_ref) {

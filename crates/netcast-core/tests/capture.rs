@@ -370,3 +370,46 @@ fn pilots_fired_late_still_give_a_capture() {
     let c = out.summary.capture.unwrap();
     assert!(c.captured, "{c:?}");
 }
+
+/// Regression (issue 12, the capture map's energy closure): the work of the
+/// contact's damping and friction over a step is the trapezoid of their forces at
+/// both ends of the step against the velocities at both ends,
+/// `dt/4 sum (F_0 + F_1) . (v_0 + v_1)`, plus the target's shares of its kicks.
+/// It took the velocities at the end of the step twice (the node pass of the
+/// budget had already left the next step's start velocities where the contact's
+/// pass read them), and the budget of the capture map closed only within 1.2e-3.
+/// Bound: over 20 steps of the catch of `capture-sphere.toml`, each step's
+/// contact and friction work to 1e-9 of itself plus 1e-12 J (the error of
+/// differencing the accumulated sums; a velocity off by one step's kick misses by
+/// about 1e-3 of it).
+#[test]
+fn contact_work_over_a_step_takes_the_velocities_at_both_ends() {
+    let mut sim = Simulation::new(&scenario_file("capture-sphere.toml")).unwrap();
+    while sim.state().time < 1.3 {
+        sim.step().unwrap();
+    }
+    let q = 0.25 * sim.dt();
+    let mut sliding = 0;
+    for _ in 0..20 {
+        let (set0, v0, e0) = (sim.evaluation().target[0].contact.clone(), sim.state().velocity.clone(), sim.energy());
+        sim.step().unwrap();
+        let (set1, v1, e1) = (&sim.evaluation().target[0].contact, &sim.state().velocity, sim.energy());
+        let (mut damping, mut friction) = (0.0, 0.0);
+        for set in [&set0, set1] {
+            for c in &set.points {
+                let (a, b) = (c.a as usize, c.b as usize);
+                let v = (v0[a] + v1[a]) * (1.0 - c.s) + (v0[b] + v1[b]) * c.s;
+                damping += q * c.force.damping.dot(v);
+                friction += q * c.force.friction.dot(v);
+            }
+        }
+        let w = sim.state().target[0].work;
+        let (damping, friction) = (-(damping + w[0]), -(friction + w[1]));
+        let (dd, df) = (e1.contact_j - e0.contact_j, e1.friction_j - e0.friction_j);
+        assert!((dd - damping).abs() <= 1e-9 * damping.abs() + 1e-12, "damping work {dd}, trapezoid {damping}");
+        assert!((df - friction).abs() <= 1e-9 * friction.abs() + 1e-12, "friction work {df}, trapezoid {friction}");
+        assert!(!set1.points.is_empty(), "no contact at {} s", sim.state().time);
+        sliding += usize::from(friction.abs() > 1e-9);
+    }
+    assert!(sliding > 0, "no friction work to check");
+}
