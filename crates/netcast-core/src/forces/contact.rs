@@ -446,7 +446,7 @@ fn box_deepest(h: DVec3, pa: DVec3, d: DVec3) -> (f64, f64, DVec3) {
     };
     let normal = |j: usize| {
         let mut n = DVec3::ZERO;
-        n[j / 2] = if j % 2 == 0 { 1.0 } else { -1.0 };
+        n[j / 2] = if j.is_multiple_of(2) { 1.0 } else { -1.0 };
         n
     };
     let (m0, j0) = m(0.0);
