@@ -8,8 +8,8 @@
 //! `p* = a + s* (b - a)`, where `s*` minimises `phi` along the segment (`phi` of a
 //! convex body is convex: closed form for a sphere, exact for a box and a cylinder
 //! from a handful of candidates, `box_deepest` and `cylinder_deepest`). Its
-//! depth is `delta = -phi(p*)` and its normal `n = grad phi(p*)`, outward. A node with no segment (a lone point mass) touches
-//! with its own depth. A segment whose ends are outside can be held in its middle:
+//! depth is `delta = -phi(p*)` and its normal `n = grad phi(p*)`, outward. A node
+//! with no segment (a lone point mass) touches with its own depth. A segment whose ends are outside can be held in its middle:
 //! a target smaller than a mesh cell does not slip through between the nodes.
 //!
 //! # Force (Botta, Sharf and Misra, JGCD 40(2), 2017: penalty normal force with
