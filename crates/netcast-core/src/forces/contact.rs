@@ -6,10 +6,10 @@
 //! inside), in body axes: a sphere, a box or a cylinder (its axis on body z). Each
 //! thread segment `a-b` touches the target at its deepest point
 //! `p* = a + s* (b - a)`, where `s*` minimises `phi` along the segment (`phi` of a
-//! convex body is convex, so the minimum is unique: closed form for a sphere,
-//! golden-section search otherwise). Its depth is `delta = -phi(p*)` and its normal
-//! `n = grad phi(p*)`, outward. A node with no segment (a lone point mass) touches
-//! with its own depth. A segment whose ends are outside can be held in its middle:
+//! convex body is convex: closed form for a sphere, exact for a box and a cylinder
+//! from a handful of candidates, `box_deepest` and `cylinder_deepest`). Its
+//! depth is `delta = -phi(p*)` and its normal `n = grad phi(p*)`, outward. A node
+//! with no segment (a lone point mass) touches with its own depth. A segment whose ends are outside can be held in its middle:
 //! a target smaller than a mesh cell does not slip through between the nodes.
 //!
 //! # Force (Botta, Sharf and Misra, JGCD 40(2), 2017: penalty normal force with
@@ -264,21 +264,33 @@ impl ContactLaw {
     /// ```
     #[inline]
     pub fn force(&self, delta: f64, n: DVec3, u: DVec3, m_eff: f64) -> ContactForce {
+        let (elastic, damping, friction) = self.parts(delta, n, u, m_eff);
+        ContactForce { elastic: n * elastic, damping: n * damping, friction }
+    }
+
+    /// [`ContactLaw::force`] as the normal force's elastic and damping magnitudes
+    /// (N, along `n`) and the friction (N).
+    #[inline]
+    fn parts(&self, delta: f64, n: DVec3, u: DVec3, m_eff: f64) -> (f64, f64, DVec3) {
         let un = u.dot(n);
         let root = (self.stiffness * m_eff).sqrt();
         let elastic = self.stiffness * delta;
         let damping = -2.0 * self.damping_ratio * root * un;
         let normal = elastic + damping;
-        let ut = u - n * un;
-        let slip = ut.length();
-        let friction = if self.friction > 0.0 && slip > 0.0 && normal > 0.0 {
-            let stick = 2.0 * root;
-            let cap = self.friction * normal / slip;
-            -ut * stick.min(cap)
+        let friction = if self.friction > 0.0 && normal > 0.0 {
+            let ut = u - n * un;
+            let (stick, limit, slip2) = (2.0 * root, self.friction * normal, ut.length_squared());
+            // The stick force c_t |u_t| below the limit mu N, compared squared: the
+            // slip speed's square root only when sliding.
+            if stick * stick * slip2 <= limit * limit {
+                -ut * stick
+            } else {
+                -ut * (limit / slip2.sqrt())
+            }
         } else {
             DVec3::ZERO
         };
-        ContactForce { elastic: n * elastic, damping: n * damping, friction }
+        (elastic, damping, friction)
     }
 }
 
@@ -298,7 +310,7 @@ pub struct ContactPoint {
 }
 
 /// Everything the contact of one flight produces at one state.
-#[derive(Clone, Debug, Default, PartialEq)]
+#[derive(Debug, Default)]
 pub struct ContactSet {
     /// The contacts, in link order then lone-node order.
     pub points: Vec<ContactPoint>,
@@ -308,6 +320,58 @@ pub struct ContactSet {
     pub body_torque: ContactForce,
     /// Elastic energy of the contacts, J.
     pub elastic_energy: f64,
+    /// The broad phase's memory for the next pass into this set (not part of the
+    /// result: a clone starts without it, and equality ignores it).
+    candidates: Candidates,
+}
+
+impl Clone for ContactSet {
+    fn clone(&self) -> ContactSet {
+        let mut c = ContactSet::default();
+        c.clone_from(self);
+        c
+    }
+    /// Copies the result into `self`'s buffers; `self` forgets its broad phase.
+    fn clone_from(&mut self, source: &ContactSet) {
+        self.points.clone_from(&source.points);
+        self.body_force = source.body_force;
+        self.body_torque = source.body_torque;
+        self.elastic_energy = source.elastic_energy;
+        self.candidates.radius = 0.0;
+    }
+}
+
+impl PartialEq for ContactSet {
+    fn eq(&self, other: &ContactSet) -> bool {
+        self.points == other.points
+            && self.body_force == other.body_force
+            && self.body_torque == other.body_torque
+            && self.elastic_energy == other.elastic_energy
+    }
+}
+
+/// Margin of the broad phase's candidate list, as a fraction of the target's
+/// bounding radius: a segment farther than `(1 + BROAD_MARGIN) r` from the centre
+/// is left out of the passes until some node has moved `BROAD_MARGIN r / 2`
+/// relative to the centre (a Verlet list; 0.25 keeps the list short, and at the
+/// reference net's 10 m/s a 1 m target's list lasts some 0.0125 s, over 1000
+/// steps of 1e-5 s).
+const BROAD_MARGIN: f64 = 0.1;
+
+/// The broad phase's memory: the segments (by index) that lay within `radius` of
+/// the target's centre when it was built, and the net's nodes and the centre then.
+#[derive(Clone, Debug, Default)]
+struct Candidates {
+    /// Indices into the segments, in order.
+    segments: Vec<u32>,
+    /// Positions of the segments' nodes, m.
+    nodes: Vec<DVec3>,
+    /// The target's centre, m.
+    centre: DVec3,
+    /// The bounding radius it was built for, m (0: none built).
+    radius: f64,
+    /// How many segments there were.
+    count: usize,
 }
 
 impl ContactSet {
@@ -346,9 +410,235 @@ pub struct TargetPose<'a> {
     pub body: &'a RigidBody,
 }
 
-/// Golden-section steps of the deepest-point search on a segment (the interval
-/// shrinks to 0.618^48 ~ 1e-10 of the segment).
-const SEARCH_STEPS: usize = 48;
+/// The deepest point of the segment `pa + s d`, `s` in [0, 1], in a box of half
+/// extents `h` centred on the origin (body axes): `(s, phi, g)`, exact.
+///
+/// `phi >= m = max_i (|p_i| - h_i)` everywhere, with equality inside the box, so
+/// where the segment enters the box its deepest point minimises `m` along it: the
+/// largest of six affine functions of `s`, the face planes' signed distances
+/// `f_j(s) = c_j + e_j s` (`c_j = sigma pa_i - h_i`, `e_j = sigma d_i`). That
+/// minimum `v` lies at an end or where a decreasing `f_j` meets an increasing one
+/// (at most 9 such points); all of them are tried. The points where every `f_j`
+/// is at most `v` form an interval (a single point unless the segment runs
+/// parallel to the deepest face), and `s` is its middle. At an end, or on a face,
+/// `g` is that face's normal; where a decreasing and an increasing face meet, `g`
+/// is the combination of their normals that is normal to the segment
+/// (`g . d = 0`, the stationarity of the minimum). When `m >= 0` along the whole
+/// segment it misses the box's interior, and `phi = v >= 0` says so.
+fn box_deepest(h: DVec3, pa: DVec3, d: DVec3) -> (f64, f64, DVec3) {
+    let (mut c, mut e) = ([0.0f64; 6], [0.0f64; 6]);
+    for i in 0..3 {
+        c[2 * i] = pa[i] - h[i];
+        e[2 * i] = d[i];
+        c[2 * i + 1] = -pa[i] - h[i];
+        e[2 * i + 1] = -d[i];
+    }
+    // The largest face function at s and its face.
+    let m = |s: f64| -> (f64, usize) {
+        let mut best = (c[0] + e[0] * s, 0);
+        for j in 1..6 {
+            let v = c[j] + e[j] * s;
+            if v > best.0 {
+                best = (v, j);
+            }
+        }
+        best
+    };
+    let normal = |j: usize| {
+        let mut n = DVec3::ZERO;
+        n[j / 2] = if j.is_multiple_of(2) { 1.0 } else { -1.0 };
+        n
+    };
+    let (m0, j0) = m(0.0);
+    if d == DVec3::ZERO {
+        return (0.0, m0, normal(j0)); // a lone node
+    }
+    // The ends, then each crossing of a decreasing and an increasing face
+    // function: the lowest, with the pair that crosses there.
+    let (mut s, mut v, mut pair) = (0.0, m0, None);
+    let m1 = m(1.0).0;
+    if m1 < v {
+        (s, v) = (1.0, m1);
+    }
+    for k in (0..6).filter(|&k| e[k] < 0.0) {
+        for l in (0..6).filter(|&l| e[l] > 0.0) {
+            let x = (c[k] - c[l]) / (e[l] - e[k]);
+            if x > 0.0 && x < 1.0 {
+                let mx = m(x).0;
+                if mx < v {
+                    (s, v, pair) = (x, mx, Some((k, l)));
+                }
+            }
+        }
+    }
+    if v >= 0.0 {
+        return (s, v, normal(m(s).1)); // no point inside
+    }
+    // A flat minimum: the interval where every face function is at most v, when a
+    // face parallel to the segment is the top one in its middle.
+    let (mut lo, mut hi) = (0.0f64, 1.0f64);
+    for j in 0..6 {
+        if e[j] > 0.0 {
+            hi = hi.min((v - c[j]) / e[j]);
+        } else if e[j] < 0.0 {
+            lo = lo.max((v - c[j]) / e[j]);
+        }
+    }
+    if hi > lo {
+        let mid = 0.5 * (lo + hi);
+        let (vm, km) = m(mid);
+        if e[km] == 0.0 {
+            return (mid, vm, normal(km));
+        }
+    }
+    let Some((down, up)) = pair else {
+        return (s, v, normal(m(s).1)); // an end
+    };
+    // A ridge: the combination of the two normals that is normal to the segment.
+    let lambda = e[up] / (e[up] - e[down]);
+    let g = normal(down) * lambda + normal(up) * (1.0 - lambda);
+    // Opposite faces equally near (a saddle): g vanishes; keep a normal.
+    (s, v, if g.length_squared() > 1e-24 { g } else { normal(m(s).1) })
+}
+
+/// What a candidate for the deepest point of a segment in a cylinder is.
+#[derive(Clone, Copy, PartialEq)]
+enum CylinderPoint {
+    /// An end of the segment.
+    End,
+    /// The point nearest the axis.
+    Radial,
+    /// Where the segment crosses the mid-plane `z = 0` (the end caps equally near).
+    Middle,
+    /// Where the side's distance meets the end cap `sigma z = h`'s.
+    Rim(f64),
+}
+
+/// The deepest point of the segment `pa + s d`, `s` in [0, 1], in a cylinder of
+/// `radius` and `half_length` along body z: `(s, phi, g)`, exact (as
+/// [`box_deepest`]).
+///
+/// `phi >= m = max(rho - R, |z| - h)` everywhere, with equality inside. Along the
+/// segment `rho(s) - R` is convex (the distance from a line) and `|z(s)| - h` is
+/// two affine pieces, so the minimum of `m` lies at an end, at the point nearest
+/// the axis, at `z = 0`, or where `rho(s) = sigma z(s) - h + R` (a quadratic in
+/// `s` once squared: at most 4 points); all of them are tried. A segment parallel
+/// to the deepest surface (an end cap, or the side when it runs along the axis)
+/// takes the middle of its flat part. On the rim, `g` is the combination of the
+/// side's and the cap's normals that is normal to the segment.
+fn cylinder_deepest(radius: f64, half_length: f64, pa: DVec3, d: DVec3) -> (f64, f64, DVec3) {
+    let shape = Shape::Cylinder { radius, half_length };
+    // m at s, and whether an end cap is on top there (else the side).
+    let m = |s: f64| -> (f64, bool) {
+        let p = pa + d * s;
+        let (dr, dz) = ((p.x * p.x + p.y * p.y).sqrt() - radius, p.z.abs() - half_length);
+        if dr > dz {
+            (dr, false)
+        } else {
+            (dz, true)
+        }
+    };
+    if d == DVec3::ZERO {
+        let (phi, n) = shape.distance(pa);
+        return (0.0, phi, n); // a lone node
+    }
+    let (a_xy, e_xy) = (pa.x * pa.x + pa.y * pa.y, d.x * d.x + d.y * d.y);
+    let ae = pa.x * d.x + pa.y * d.y;
+    let mut candidates = [(f64::NAN, CylinderPoint::End); 6];
+    let mut count = 0;
+    let mut push = |s: f64, kind: CylinderPoint| {
+        if s > 0.0 && s < 1.0 {
+            candidates[count] = (s, kind);
+            count += 1;
+        }
+    };
+    if e_xy > 0.0 {
+        push(-ae / e_xy, CylinderPoint::Radial);
+    }
+    if d.z != 0.0 {
+        push(-pa.z / d.z, CylinderPoint::Middle);
+    }
+    for sigma in [1.0, -1.0] {
+        // rho(s)^2 = (w0 + w1 s)^2: A s^2 + 2 B s + C = 0.
+        let (w0, w1) = (sigma * pa.z - half_length + radius, sigma * d.z);
+        let (qa, qb, qc) = (e_xy - w1 * w1, ae - w0 * w1, a_xy - w0 * w0);
+        if qa == 0.0 {
+            if qb != 0.0 {
+                push(-qc / (2.0 * qb), CylinderPoint::Rim(sigma));
+            }
+            continue;
+        }
+        let disc = qb * qb - qa * qc;
+        if disc >= 0.0 {
+            // The two roots without cancellation.
+            let q = -(qb + disc.sqrt().copysign(qb));
+            push(q / qa, CylinderPoint::Rim(sigma));
+            if q != 0.0 {
+                push(qc / q, CylinderPoint::Rim(sigma));
+            }
+        }
+    }
+    let (mut s, mut v, mut kind) = (0.0, m(0.0).0, CylinderPoint::End);
+    let m1 = m(1.0).0;
+    if m1 < v {
+        (s, v) = (1.0, m1);
+    }
+    for &(x, k) in &candidates[..count] {
+        let mx = m(x).0;
+        if mx < v {
+            (s, v, kind) = (x, mx, k);
+        }
+    }
+    let normal = |s: f64| shape.distance(pa + d * s).1;
+    if v >= 0.0 {
+        return (s, v, normal(s)); // no point inside
+    }
+    // A flat minimum: the interval where both the side's and the caps' distances
+    // are at most v, when the one on top in its middle is parallel to the segment.
+    let (mut lo, mut hi) = (0.0f64, 1.0f64);
+    if d.z != 0.0 {
+        let (z0, z1) = ((-(v + half_length) - pa.z) / d.z, ((v + half_length) - pa.z) / d.z);
+        (lo, hi) = (lo.max(z0.min(z1)), hi.min(z0.max(z1)));
+    }
+    if e_xy > 0.0 {
+        let rr = (v + radius) * (v + radius);
+        let disc = ae * ae - e_xy * (a_xy - rr);
+        if disc >= 0.0 {
+            let root = disc.sqrt();
+            (lo, hi) = (lo.max((-ae - root) / e_xy), hi.min((-ae + root) / e_xy));
+        } else {
+            hi = lo; // rounding: no interval
+        }
+    }
+    if hi > lo {
+        let mid = 0.5 * (lo + hi);
+        let (vm, cap) = m(mid);
+        if (cap && d.z == 0.0) || (!cap && e_xy == 0.0) {
+            return (mid, vm, normal(mid));
+        }
+    }
+    let p = pa + d * s;
+    let rho = (p.x * p.x + p.y * p.y).sqrt();
+    let radial = if rho > 0.0 { DVec3::new(p.x / rho, p.y / rho, 0.0) } else { DVec3::X };
+    match kind {
+        CylinderPoint::Radial if !m(s).1 => (s, v, radial),
+        CylinderPoint::Rim(sigma) => {
+            // The side's and the cap's slopes along the segment, of opposite signs
+            // at a minimum on the rim.
+            let (n_cap, e_side, e_cap) = (DVec3::Z * sigma, radial.dot(d), sigma * d.z);
+            if e_side * e_cap < 0.0 {
+                let (down, up, e_down, e_up) =
+                    if e_side < 0.0 { (radial, n_cap, e_side, e_cap) } else { (n_cap, radial, e_cap, e_side) };
+                let lambda = e_up / (e_up - e_down);
+                (s, v, down * lambda + up * (1.0 - lambda))
+            } else {
+                (s, v, normal(s))
+            }
+        }
+        // An end, or the mid-plane (the caps equally near, a saddle: keep a normal).
+        _ => (s, v, normal(s)),
+    }
+}
 
 impl TargetPose<'_> {
     /// The deepest point of the body-axes segment `pa + s (pb - pa)`: `(s, phi, g)`,
@@ -356,83 +646,28 @@ impl TargetPose<'_> {
     /// outward unit normal, but on a ridge a shorter combination of two).
     fn deepest(&self, pa: DVec3, pb: DVec3) -> (f64, f64, DVec3) {
         let d = pb - pa;
-        let s = match *self.shape {
+        match *self.shape {
             Shape::Sphere { .. } => {
                 let l2 = d.length_squared();
-                if l2 > 0.0 {
-                    (-pa.dot(d) / l2).clamp(0.0, 1.0)
-                } else {
-                    0.0
-                }
+                let s = if l2 > 0.0 { (-pa.dot(d) / l2).clamp(0.0, 1.0) } else { 0.0 };
+                let (phi, n) = self.shape.distance(pa + d * s);
+                (s, phi, n)
             }
-            _ => {
-                let f = |s: f64| self.shape.distance(pa + d * s).0;
-                let g = 0.5 * (5f64.sqrt() - 1.0);
-                let (mut lo, mut hi) = (0.0f64, 1.0f64);
-                let (mut x1, mut x2) = (hi - g * (hi - lo), lo + g * (hi - lo));
-                let (mut f1, mut f2) = (f(x1), f(x2));
-                for _ in 0..SEARCH_STEPS {
-                    if f1 <= f2 {
-                        hi = x2;
-                        x2 = x1;
-                        f2 = f1;
-                        x1 = hi - g * (hi - lo);
-                        f1 = f(x1);
-                    } else {
-                        lo = x1;
-                        x1 = x2;
-                        f1 = f2;
-                        x2 = lo + g * (hi - lo);
-                        f2 = f(x2);
-                    }
-                }
-                let mid = 0.5 * (lo + hi);
-                // The minimum may sit at an end (the search only approaches it).
-                [0.0, mid, 1.0]
-                    .into_iter()
-                    .fold((0.0, f64::INFINITY), |acc, s| {
-                        let v = f(s);
-                        if v < acc.1 {
-                            (s, v)
-                        } else {
-                            acc
-                        }
-                    })
-                    .0
-            }
-        };
-        let (phi, n) = self.shape.distance(pa + d * s);
-        // Inside a box or a cylinder, phi has ridges (where two faces are equally
-        // near), and the deepest point of a segment across one sits on the ridge.
-        // The gradient of the depth is then the combination g of the two sides'
-        // normals that is normal to the segment (the stationarity of the
-        // minimum), not either normal: only g makes the force that of the
-        // potential k delta^2 / 2, and keeps it from flipping between the faces.
-        if matches!(self.shape, Shape::Sphere { .. }) || s <= 0.0 || s >= 1.0 {
-            return (s, phi, n);
+            Shape::Box { half_extents } => box_deepest(half_extents, pa, d),
+            Shape::Cylinder { radius, half_length } => cylinder_deepest(radius, half_length, pa, d),
         }
-        let eps = 1e-7;
-        let (n0, n1) =
-            (self.shape.distance(pa + d * (s - eps).max(0.0)).1, self.shape.distance(pa + d * (s + eps).min(1.0)).1);
-        let (a0, a1) = (n0.dot(d), n1.dot(d));
-        if n0 != n1 && a0 < 0.0 && a1 > 0.0 {
-            let lambda = a1 / (a1 - a0);
-            let g = n0 * lambda + n1 * (1.0 - lambda);
-            // Opposite faces equally near (a saddle): g vanishes; keep a normal.
-            if g.length_squared() > 1e-24 {
-                return (s, phi, g);
-            }
-        }
-        (s, phi, n)
     }
 
     /// The contacts of a net: its `segments` as (a, b) node pairs with their end
     /// nodes `segment_nodes`, node positions and velocities (m, m/s) and inverse
     /// masses (1/kg, 0 = fixed) by node index, the lone nodes (no segment) after.
-    /// Nothing is looked at when the target's bounding sphere misses the box of
-    /// the segments' nodes. Segments away from the target are skipped by
-    /// two tests against its bounding sphere that need no square root: the
-    /// segment's own bounding sphere, then its distance from the centre.
+    /// Only the segments of the broad phase's list are looked at (those within
+    /// `(1 + BROAD_MARGIN) r` of the centre when it was made; it is made again
+    /// once a node has moved `BROAD_MARGIN r / 2` relative to the centre). Of
+    /// those, segments away from the target are skipped by two tests against its
+    /// bounding sphere that need no square root: the segment's own bounding
+    /// sphere, then its distance from the centre. The result is that of testing
+    /// every segment.
     #[allow(clippy::too_many_arguments)]
     pub fn contacts(
         &self,
@@ -452,6 +687,35 @@ impl TargetPose<'_> {
         let b = self.body;
         let r = self.shape.bounding_radius();
         let reach = 2.0 * r * r;
+        // The candidate list: kept while no node has moved half the margin
+        // relative to the centre since it was built (no segment outside it can
+        // then come within r), else built again.
+        let mut list = std::mem::take(&mut out.candidates);
+        let margin = BROAD_MARGIN * r;
+        let shift = b.position - list.centre;
+        let limit = 0.25 * margin * margin;
+        let valid = list.radius == r
+            && list.count == segments.len()
+            && list.nodes.len() == segment_nodes.len()
+            && segment_nodes
+                .iter()
+                .zip(&list.nodes)
+                .all(|(&i, &x0)| (position(i as usize) - x0 - shift).length_squared() <= limit);
+        if !valid {
+            let far = (r + margin) * (r + margin);
+            list.segments.clear();
+            for (j, &(a, bn)) in segments.iter().enumerate() {
+                let (ra, d) = (position(a as usize) - b.position, position(bn as usize) - position(a as usize));
+                let l2 = d.length_squared();
+                let s = if l2 > 0.0 { (-ra.dot(d) / l2).clamp(0.0, 1.0) } else { 0.0 };
+                if (ra + d * s).length_squared() < far {
+                    list.segments.push(j as u32);
+                }
+            }
+            list.nodes.clear();
+            list.nodes.extend(segment_nodes.iter().map(|&i| position(i as usize)));
+            (list.centre, list.radius, list.count) = (b.position, r, segments.len());
+        }
         let to_body: DQuat = b.orientation.inverse();
         let im_body = if self.fixed { 0.0 } else { 1.0 / self.mass.mass };
         let omega = if self.fixed { DVec3::ZERO } else { b.omega_world(self.mass) };
@@ -461,37 +725,40 @@ impl TargetPose<'_> {
         // `near`: for a sphere, the deepest point (s, its offset from the centre),
         // which the broad phase has found already.
         let mut add = |a: u32, bn: u32, xa: DVec3, xb: DVec3, near: Option<(f64, DVec3)>| {
-            let (pa, pb) = if sphere {
-                (xa - b.position, xb - b.position)
-            } else {
-                (to_body * (xa - b.position), to_body * (xb - b.position))
-            };
-            if a != bn && !sphere {
-                // Lipschitz test: phi >= (phi_a + phi_b - l) / 2 along the segment.
-                let l = (pb - pa).length();
-                let (fa, fb) = (self.shape.distance(pa).0, self.shape.distance(pb).0);
-                if fa + fb - l > 0.0 {
-                    return;
-                }
-            }
-            let (s, phi, g) = match (near, *self.shape) {
+            // The normal n and the depth's gradient length |g| (1 but on a ridge).
+            let (s, phi, n, gl) = match (near, *self.shape) {
                 (Some((s, q)), Shape::Sphere { radius }) => {
                     let l = q.length();
-                    (s, l - radius, if l > 0.0 { q / l } else { DVec3::Z })
+                    (s, l - radius, if l > 0.0 { q * (1.0 / l) } else { DVec3::Z }, 1.0)
                 }
-                _ => self.deepest(pa, pb),
+                _ => {
+                    let (pa, pb) = if sphere {
+                        (xa - b.position, xb - b.position)
+                    } else {
+                        (to_body * (xa - b.position), to_body * (xb - b.position))
+                    };
+                    if a != bn && matches!(self.shape, Shape::Cylinder { .. }) {
+                        // Lipschitz test: phi >= (phi_a + phi_b - l) / 2 along the segment.
+                        let l = (pb - pa).length();
+                        let (fa, fb) = (self.shape.distance(pa).0, self.shape.distance(pb).0);
+                        if fa + fb - l > 0.0 {
+                            return;
+                        }
+                    }
+                    let (s, phi, g) = self.deepest(pa, pb);
+                    let gl = g.length();
+                    (s, phi, if sphere { g / gl } else { b.orientation * (g / gl) }, gl)
+                }
             };
             if phi >= 0.0 {
                 return;
             }
-            let gl = g.length();
             let (ia, ib) = (inverse_mass(a as usize), inverse_mass(bn as usize));
             let inv = if a == bn { ia + im_body } else { (1.0 - s) * (1.0 - s) * ia + s * s * ib + im_body };
             if inv == 0.0 {
                 return; // nothing here can move
             }
             let depth = -phi;
-            let n = if sphere { g / gl } else { b.orientation * (g / gl) };
             let p = xa + (xb - xa) * s;
             let v_net = if a == bn {
                 velocity(a as usize)
@@ -501,26 +768,23 @@ impl TargetPose<'_> {
             let arm = p - b.position;
             let v_body = if self.fixed { DVec3::ZERO } else { b.velocity + omega.cross(arm) };
             // The elastic force k delta g: the gradient of k delta^2 / 2.
-            let f = law.force(depth * gl, n, v_net - v_body, 1.0 / inv);
+            let (elastic, damping, friction) = law.parts(depth * gl, n, v_net - v_body, 1.0 / inv);
+            let f = ContactForce { elastic: n * elastic, damping: n * damping, friction };
             out.body_force.elastic -= f.elastic;
             out.body_force.damping -= f.damping;
             out.body_force.friction -= f.friction;
-            out.body_torque.elastic -= arm.cross(f.elastic);
-            out.body_torque.damping -= arm.cross(f.damping);
+            // The normal parts' torques share arm x n.
+            let an = arm.cross(n);
+            out.body_torque.elastic -= an * elastic;
+            out.body_torque.damping -= an * damping;
             out.body_torque.friction -= arm.cross(f.friction);
             out.elastic_energy += 0.5 * law.stiffness * depth * depth;
             out.points.push(ContactPoint { a, b: bn, s, depth, force: f });
         };
-        // The box of the segments' nodes holds every segment: when the target's
-        // bounding sphere misses it, no segment can touch.
-        let (mut lo, mut hi) = (DVec3::splat(f64::INFINITY), DVec3::splat(f64::NEG_INFINITY));
-        for &i in segment_nodes {
-            let x = position(i as usize);
-            lo = lo.min(x);
-            hi = hi.max(x);
-        }
-        let near = segment_nodes.is_empty() || (b.position.clamp(lo, hi) - b.position).length_squared() < r * r;
-        for &(a, bn) in segments.iter().take(if near { segments.len() } else { 0 }) {
+        // The segments that pass, then the lone nodes within the bounding sphere,
+        // in one stream (one call of `add`, which the compiler then inlines).
+        let segment_hits = list.segments.iter().filter_map(|&j| {
+            let (a, bn) = segments[j as usize];
             let (xa, xb) = (position(a as usize), position(bn as usize));
             let m = (xa + xb) * 0.5 - b.position;
             // Skip when |m - X| > r + l/2, tested as |m - X|^2 > 2 r^2 + l^2 / 2
@@ -528,25 +792,35 @@ impl TargetPose<'_> {
             let d = xb - xa;
             let l2 = d.length_squared();
             if m.length_squared() > reach + 0.5 * l2 {
-                continue;
+                return None;
             }
             // Then the segment's squared distance from the centre against r^2
-            // (exact for a sphere, and no square root).
+            // (exact for a sphere, and no square root). With t = -ra . d, inside
+            // the segment |q|^2 = |ra|^2 - t^2 / l^2, tested multiplied by l^2:
+            // the division only for a segment that passes.
             let ra = xa - b.position;
-            let s = if l2 > 0.0 { (-ra.dot(d) / l2).clamp(0.0, 1.0) } else { 0.0 };
-            let q = ra + d * s;
-            if q.length_squared() >= r * r {
-                continue;
-            }
-            add(a, bn, xa, xb, Some((s, q)));
-        }
-        for &i in lone {
+            let t = -ra.dot(d);
+            let (s, q) = if t <= 0.0 || l2 == 0.0 {
+                (0.0, ra)
+            } else if t >= l2 {
+                (1.0, ra + d)
+            } else {
+                if ra.length_squared() * l2 - t * t >= r * r * l2 {
+                    return None;
+                }
+                let s = t / l2;
+                (s, ra + d * s)
+            };
+            (q.length_squared() < r * r).then_some((a, bn, xa, xb, Some((s, q))))
+        });
+        let lone_hits = lone.iter().filter_map(|&i| {
             let x = position(i as usize);
-            if (x - b.position).length_squared() > r * r {
-                continue;
-            }
-            add(i, i, x, x, None);
+            ((x - b.position).length_squared() <= r * r).then_some((i, i, x, x, None))
+        });
+        for (a, bn, xa, xb, near) in segment_hits.chain(lone_hits) {
+            add(a, bn, xa, xb, near);
         }
+        out.candidates = list;
     }
 }
 
@@ -581,7 +855,8 @@ mod tests {
         assert_eq!(c.distance(DVec3::new(0.0, 0.0, -2.5)), (0.5, -DVec3::Z));
     }
 
-    /// The deepest point of a segment across a box's face, found by the search.
+    /// The deepest point of a segment across a box's face: the segment runs
+    /// parallel to it, and the deepest point is the middle of its flat part.
     #[test]
     fn deepest_point_of_a_segment_across_a_box() {
         let shape = Shape::Box { half_extents: DVec3::ONE };
@@ -597,7 +872,143 @@ mod tests {
         let (s, phi, n) = t.deepest(DVec3::new(-3.0, 0.0, 0.9), DVec3::new(5.0, 0.0, 0.9));
         assert!((phi + 0.1).abs() < 1e-9, "{phi}");
         assert_eq!(n, DVec3::Z);
+        // Flat along x in [-0.9, 0.9]: its middle.
         let x = -3.0 + 8.0 * s;
-        assert!(x.abs() <= 1.0, "{x}");
+        assert!(x.abs() <= 1e-15, "{x}");
+    }
+
+    /// The smallest signed distance on the segment `pa + s d` by brute force: 4001
+    /// evenly spaced samples, then 8 rounds that sample the two cells about the best
+    /// sample so far at 401 points (each round shrinks the bracket 200-fold, to
+    /// below 1e-16 of the segment; valid because `phi` of a convex body is convex
+    /// along a line, so its minimum lies within a cell of the best sample).
+    fn brute_force_min(shape: &Shape, pa: DVec3, d: DVec3) -> f64 {
+        let f = |s: f64| shape.distance(pa + d * s).0;
+        let (mut lo, mut hi, mut n) = (0.0f64, 1.0f64, 4000);
+        let (mut best, mut at) = (f64::INFINITY, 0.0);
+        for _ in 0..9 {
+            let h = (hi - lo) / n as f64;
+            for i in 0..=n {
+                let s = (lo + h * i as f64).min(1.0);
+                let v = f(s);
+                if v < best {
+                    (best, at) = (v, s);
+                }
+            }
+            (lo, hi, n) = ((at - h).max(0.0), (at + h).min(1.0), 400);
+        }
+        best
+    }
+
+    use proptest::prelude::*;
+
+    /// A segment against a box of half extents `h`: `kind` 0 has both ends inside,
+    /// 1 one end inside, 2 both anywhere within three times the box, 3 the same but
+    /// parallel to the z faces (a flat minimum); `u`, `w` in [-1, 1]^3 place them.
+    fn box_segment(h: DVec3, kind: u8, u: DVec3, w: DVec3) -> (DVec3, DVec3) {
+        match kind {
+            0 => (u * h * 0.999, w * h * 0.999),
+            1 => (u * h * 0.999, w * h * 3.0),
+            2 => (u * h * 3.0, w * h * 3.0),
+            _ => (u * h * 3.0, DVec3::new(w.x * h.x * 3.0, w.y * h.y * 3.0, u.z * h.z * 3.0)),
+        }
+    }
+
+    fn unit_cube() -> impl Strategy<Value = DVec3> {
+        (-1.0f64..1.0, -1.0f64..1.0, -1.0f64..1.0).prop_map(|(x, y, z)| DVec3::new(x, y, z))
+    }
+
+    /// The checks of an exact deepest point `(s, phi, g)` of the segment `pa + s d`
+    /// against [`brute_force_min`]: the depth within 1e-12 m, `phi` that of the
+    /// point at `s`, and `g` the gradient of the segment's depth under a
+    /// translation `t` (one-sided differences of the brute force at 1e-6 m, within
+    /// 1e-6; where the depth has a kink, g . t lies between them). A segment that
+    /// stays outside gives no contact (`phi >= 0`).
+    fn check_deepest(
+        shape: &Shape,
+        pa: DVec3,
+        d: DVec3,
+        found: (f64, f64, DVec3),
+        t: DVec3,
+    ) -> Result<(), TestCaseError> {
+        let (s, phi, g) = found;
+        let reference = brute_force_min(shape, pa, d);
+        prop_assert!((0.0..=1.0).contains(&s));
+        if reference > 1e-12 {
+            prop_assert!(phi >= 0.0, "outside, yet phi = {phi}");
+            return Ok(());
+        }
+        if phi >= 0.0 {
+            prop_assert!(reference >= -1e-12, "missed a depth of {reference}");
+            return Ok(());
+        }
+        let at = shape.distance(pa + d * s).0;
+        prop_assert!((at - phi).abs() <= 1e-12, "phi {phi} but {at} at s = {s}");
+        prop_assert!((phi - reference).abs() <= 1e-12, "phi {phi}, brute force {reference}");
+        let eps = 1e-6;
+        let ahead = (brute_force_min(shape, pa + t * eps, d) - reference) / eps;
+        let behind = (reference - brute_force_min(shape, pa - t * eps, d)) / eps;
+        // Opposite faces equally near (a saddle on the plane through the centre
+        // normal to g), where g keeps a face normal.
+        let saddle = g.length() == 1.0 && s > 0.0 && s < 1.0 && (pa + d * s).dot(g).abs() < 1e-9;
+        let gt = g.dot(t);
+        if !saddle {
+            prop_assert!(
+                gt >= ahead.min(behind) - 1e-6 && gt <= ahead.max(behind) + 1e-6,
+                "g {g} . t = {gt}, slopes {behind} and {ahead}"
+            );
+        }
+        Ok(())
+    }
+
+    /// A segment against a cylinder of radius `r` and half length `h`: `kind` 0
+    /// has both ends inside, 1 one end inside, 2 both anywhere within three times
+    /// the cylinder, 3 the same but parallel to the end caps, 4 parallel to the
+    /// axis (flat minima); `u`, `w` in [-1, 1]^3 place them.
+    fn cylinder_segment(r: f64, h: f64, kind: u8, u: DVec3, w: DVec3) -> (DVec3, DVec3) {
+        // 0.7 < 1 / sqrt 2: the square in the disc.
+        let (inside, around) = (DVec3::new(0.7 * r, 0.7 * r, 0.999 * h), DVec3::new(3.0 * r, 3.0 * r, 3.0 * h));
+        match kind {
+            0 => (u * inside, w * inside),
+            1 => (u * inside, w * around),
+            2 => (u * around, w * around),
+            3 => (u * around, DVec3::new(w.x, w.y, u.z) * around),
+            _ => (u * around, DVec3::new(u.x, u.y, w.z) * around),
+        }
+    }
+
+    proptest! {
+        #![proptest_config(ProptestConfig::with_cases(4000))]
+
+        /// Bound: the exact deepest point of a segment in a box agrees with a
+        /// brute-force search within 1e-12 m (boxes of 0.2 to 2 m, segments up to
+        /// 21 m), and its `g` is the depth's gradient ([`check_deepest`]).
+        #[test]
+        fn exact_deepest_point_in_a_box_matches_brute_force(
+            h in (0.2f64..2.0, 0.2f64..2.0, 0.2f64..2.0).prop_map(|(x, y, z)| DVec3::new(x, y, z)),
+            kind in 0u8..4,
+            u in unit_cube(),
+            w in unit_cube(),
+            t in unit_cube(),
+        ) {
+            let (pa, pb) = box_segment(h, kind, u, w);
+            check_deepest(&Shape::Box { half_extents: h }, pa, pb - pa, box_deepest(h, pa, pb - pa), t)?;
+        }
+
+        /// Bound: the same for a cylinder (radius and half length 0.2 to 2 m),
+        /// within 1e-12 m.
+        #[test]
+        fn exact_deepest_point_in_a_cylinder_matches_brute_force(
+            r in 0.2f64..2.0,
+            h in 0.2f64..2.0,
+            kind in 0u8..5,
+            u in unit_cube(),
+            w in unit_cube(),
+            t in unit_cube(),
+        ) {
+            let (pa, pb) = cylinder_segment(r, h, kind, u, w);
+            let shape = Shape::Cylinder { radius: r, half_length: h };
+            check_deepest(&shape, pa, pb - pa, cylinder_deepest(r, h, pa, pb - pa), t)?;
+        }
     }
 }
