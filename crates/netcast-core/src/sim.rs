@@ -643,9 +643,8 @@ impl<R: Real> Simulation<R> {
         }
         self.state.time = self.step as f64 * self.dt;
         // Energy integrals over the step: the work each force did in the scheme
-        // (see metrics::energy). The contact's first, while `previous_velocity`
-        // still holds the start of the step (the node pass below leaves it
-        // holding the end, for the next step).
+        // (see metrics::energy), from the velocities at the start of the step in
+        // `start_velocity` and those at its end in the state. The contact's first.
         if !self.current.target.is_empty() {
             self.contact_work(0.25 * self.dt);
         }
