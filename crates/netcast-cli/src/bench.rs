@@ -86,6 +86,9 @@ pub struct SizeResult {
     pub steps: u64,
     /// Steps per second of wall time.
     pub steps_per_s: f64,
+    /// Force evaluations per step over the flight so far: 1 for Verlet, plus one
+    /// re-evaluation at each tether node paid out or pilot mass fired.
+    pub force_evaluations_per_step: f64,
     /// Segment evaluations per second (segments x force evaluations per step x steps/s).
     pub segment_evals_per_s: f64,
     /// Wall time per segment evaluation, ns.
@@ -190,6 +193,7 @@ pub fn measure_size(n: usize, seconds: f64) -> Result<SizeResult, netcast_core::
         dt_s: sim.dt(),
         steps,
         steps_per_s,
+        force_evaluations_per_step: evals_per_step,
         segment_evals_per_s,
         ns_per_segment_eval: 1e9 / segment_evals_per_s,
         threads: rayon::current_num_threads(),

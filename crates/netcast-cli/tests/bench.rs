@@ -35,6 +35,7 @@ fn json_has_the_keys_and_consistent_figures() {
             "segments",
             "dt_s",
             "steps_per_s",
+            "force_evaluations_per_step",
             "segment_evals_per_s",
             "ns_per_segment_eval",
             "threads",
@@ -47,8 +48,11 @@ fn json_has_the_keys_and_consistent_figures() {
         // N x N mesh nodes, the centre node C (N even), 4 pilots, and the 120 stored
         // tether nodes of a 60 m tether in 0.5 m segments (C is its first node).
         assert_eq!(f("nodes"), (n * n + 1 + 4 + 120) as f64);
-        // Verlet: one force evaluation a step.
-        assert!((f("segment_evals_per_s") / (f("segments") * f("steps_per_s")) - 1.0).abs() < 1e-12);
+        // Verlet: one force evaluation a step, and one more at each tether node
+        // paid out (a few in the window, whose length depends on the machine's speed).
+        let e = f("force_evaluations_per_step");
+        assert!((1.0..1.01).contains(&e), "size {n}: {e} force evaluations a step");
+        assert!((f("segment_evals_per_s") / (f("segments") * e * f("steps_per_s")) - 1.0).abs() < 1e-12);
         assert!((f("ns_per_segment_eval") * f("segment_evals_per_s") / 1e9 - 1.0).abs() < 1e-12);
         // steps_per_s is the median of the three rounds.
         let mut r: Vec<f64> = s["steps_per_s_rounds"].as_array().unwrap().iter().map(|x| x.as_f64().unwrap()).collect();
