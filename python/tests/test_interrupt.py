@@ -15,7 +15,8 @@ import netcast
 long = netcast.Scenario()
 long.set("duration", 10000.0)  # hours: only Ctrl-C ends it
 other = netcast.Scenario()
-other.set("duration", 1.0)
+# Long enough (seconds of wall time) to be still flying when the signal comes.
+other.set("duration", 10.0)
 alone = netcast.run(other)
 
 seen = {"other": 0.0}
