@@ -353,9 +353,10 @@ impl PartialEq for ContactSet {
 /// Margin of the broad phase's candidate list, as a fraction of the target's
 /// bounding radius: a segment farther than `(1 + BROAD_MARGIN) r` from the centre
 /// is left out of the passes until some node has moved `BROAD_MARGIN r / 2`
-/// relative to the centre (a Verlet list; 0.25 keeps the list short, and at the
-/// reference net's 10 m/s a 1 m target's list lasts some 0.0125 s, over 1000
-/// steps of 1e-5 s).
+/// relative to the centre (a Verlet list: at the reference net's 10 m/s a 1 m
+/// target's list lasts some 0.005 s, 500 steps of 1e-5 s; narrower margins,
+/// 0.05 and 0.02, took the wrapped net's contact pass only from 1.66 to 1.59 and
+/// 1.54 us in `examples/contact_cost`, which leaves out the rebuilds they add).
 const BROAD_MARGIN: f64 = 0.1;
 
 /// The broad phase's memory: the segments (by index) that lay within `radius` of
