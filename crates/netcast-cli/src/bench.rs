@@ -162,8 +162,28 @@ pub struct BenchResult {
     pub ensemble: Option<EnsembleResult>,
 }
 
-/// Times one size: warm-up steps, then steps until `seconds` of wall time pass.
-pub fn measure_size(n: usize, seconds: f64) -> Result<SizeResult, netcast_core::SimError> {
+/// How long each size is stepped for in a round.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Span {
+    /// Steps until this much wall time has passed, s (at least 10 steps).
+    Wall(f64),
+    /// Exactly this many steps. The simulation then does the same work on every
+    /// machine, so its peak memory is the same: the time series it keeps grows with
+    /// the steps flown, and a wall-time span flies more steps on a faster machine.
+    Steps(u64),
+}
+
+impl Span {
+    fn done(self, steps: u64, start: Instant) -> bool {
+        match self {
+            Span::Wall(seconds) => steps >= 10 && start.elapsed().as_secs_f64() >= seconds,
+            Span::Steps(k) => steps >= k,
+        }
+    }
+}
+
+/// Times one size: warm-up steps, then steps for the span.
+pub fn measure_size(n: usize, span: Span) -> Result<SizeResult, netcast_core::SimError> {
     let mut s = Scenario::default();
     s.net.nodes_per_edge = n;
     let base = reset_peak();
@@ -175,7 +195,7 @@ pub fn measure_size(n: usize, seconds: f64) -> Result<SizeResult, netcast_core::
     }
     let start = Instant::now();
     let mut steps = 0u64;
-    while steps < 10 || start.elapsed().as_secs_f64() < seconds {
+    while !span.done(steps, start) {
         sim.step()?;
         steps += 1;
     }
@@ -241,8 +261,8 @@ fn flights_per_s(flights: &[Scenario], lanes: Lanes) -> Result<(f64, f64), netca
 pub struct Options {
     /// Nodes per edge of each net.
     pub sizes: Vec<usize>,
-    /// Wall time to step each size for in each round, s.
-    pub seconds: f64,
+    /// How long to step each size for in each round.
+    pub span: Span,
     /// Whether to time the 4-case paper comparison.
     pub paper: bool,
     /// Rounds, at least 1.
@@ -298,9 +318,9 @@ pub fn run(o: &Options) -> Result<BenchResult, netcast_core::SimError> {
             per_seg.push(wall * rayon::current_num_threads() as f64 / (segment_steps * flights.len() as f64) * 1e9);
         }
         for (k, &n) in o.sizes.iter().enumerate() {
-            let r = measure_size(n, o.seconds)?;
+            let r = measure_size(n, o.span)?;
             if let Some(pool) = &one_thread {
-                let single = pool.install(|| rayon::scope(|_| measure_size(n, o.seconds)))?;
+                let single = pool.install(|| rayon::scope(|_| measure_size(n, o.span)))?;
                 ratios[k].push(r.steps_per_s / single.steps_per_s);
             }
             rounds[k].push(r);

@@ -129,6 +129,10 @@ struct BenchArgs {
     /// Wall time to step each size for, s.
     #[arg(long, default_value_t = 2.0)]
     seconds: f64,
+    /// Step each size exactly K times instead of for --seconds: the same work, and the
+    /// same peak memory, on every machine.
+    #[arg(long, value_name = "K", conflicts_with = "seconds", value_parser = clap::value_parser!(u64).range(1..))]
+    steps: Option<u64>,
     /// Skip the 4-case paper comparison (about 20 s of CPU).
     #[arg(long)]
     no_paper: bool,
@@ -524,7 +528,10 @@ fn run_command(cli: Cli) -> Result<(), Error> {
             let sizes: Vec<usize> = a.sizes.iter().map(|&n| n as usize).collect();
             let options = bench::Options {
                 sizes,
-                seconds: a.seconds,
+                span: match a.steps {
+                    Some(k) => bench::Span::Steps(k),
+                    None => bench::Span::Wall(a.seconds),
+                },
                 paper: !a.no_paper,
                 rounds: a.rounds as usize,
                 against_one_thread: a.against_one_thread,

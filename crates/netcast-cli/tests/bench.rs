@@ -75,8 +75,8 @@ fn memory_count_is_exact_and_speedup_is_reported_when_asked() {
         "--json",
         "--sizes",
         "10",
-        "--seconds",
-        "0.05",
+        "--steps",
+        "30000",
         "--no-paper",
         "--against-one-thread",
         "--ensemble-flights",
@@ -86,15 +86,20 @@ fn memory_count_is_exact_and_speedup_is_reported_when_asked() {
         "--json",
         "--sizes",
         "10",
-        "--seconds",
-        "0.05",
+        "--steps",
+        "30000",
         "--no-paper",
         "--threads",
         "1",
         "--ensemble-flights",
         "0",
     ]);
-    // The same simulation holds the same bytes, whatever else the process does.
+    // The same simulation, the same number of steps, holds the same bytes, whatever
+    // else the process does. (With a wall-time span the two flew different numbers
+    // of steps, and the time series they keep could differ by a reallocation: this
+    // failed in CI at 67,012 against 67,068 bytes.)
+    assert_eq!(a["sizes"][0]["steps"], 30000);
+    assert_eq!(b["sizes"][0]["steps"], 30000);
     assert_eq!(a["sizes"][0]["peak_memory_bytes"], b["sizes"][0]["peak_memory_bytes"]);
     assert!(a["sizes"][0]["speedup_vs_one_thread"].as_f64().unwrap() > 0.0);
 }
