@@ -323,6 +323,10 @@ pub struct ContactSet {
     /// The broad phase's memory for the next pass into this set (not part of the
     /// result: a clone starts without it, and equality ignores it).
     candidates: Candidates,
+    /// The candidate segments of a pass within the bounding sphere: their nodes,
+    /// and their point nearest the centre, `s` and its offset from the centre (m)
+    /// (scratch, not part of the result).
+    near: Vec<(u32, u32, f64, DVec3)>,
 }
 
 impl Clone for ContactSet {
@@ -687,7 +691,6 @@ impl TargetPose<'_> {
         out.elastic_energy = 0.0;
         let b = self.body;
         let r = self.shape.bounding_radius();
-        let reach = 2.0 * r * r;
         // The candidate list: kept while no node has moved half the margin
         // relative to the centre since it was built (no segment outside it can
         // then come within r), else built again.
@@ -782,46 +785,67 @@ impl TargetPose<'_> {
             out.elastic_energy += 0.5 * law.stiffness * depth * depth;
             out.points.push(ContactPoint { a, b: bn, s, depth, force: f });
         };
+        let mut near = std::mem::take(&mut out.near);
+        near_segments(&list.segments, segments, &position, b.position, r, &mut near);
         // The segments that pass, then the lone nodes within the bounding sphere,
         // in one stream (one call of `add`, which the compiler then inlines).
-        let segment_hits = list.segments.iter().filter_map(|&j| {
-            let (a, bn) = segments[j as usize];
-            let (xa, xb) = (position(a as usize), position(bn as usize));
-            let m = (xa + xb) * 0.5 - b.position;
-            // Skip when |m - X| > r + l/2, tested as |m - X|^2 > 2 r^2 + l^2 / 2
-            // (>= (r + l/2)^2).
-            let d = xb - xa;
-            let l2 = d.length_squared();
-            if m.length_squared() > reach + 0.5 * l2 {
-                return None;
-            }
-            // Then the segment's squared distance from the centre against r^2
-            // (exact for a sphere, and no square root). With t = -ra . d, inside
-            // the segment |q|^2 = |ra|^2 - t^2 / l^2, tested multiplied by l^2:
-            // the division only for a segment that passes.
-            let ra = xa - b.position;
-            let t = -ra.dot(d);
-            let (s, q) = if t <= 0.0 || l2 == 0.0 {
-                (0.0, ra)
-            } else if t >= l2 {
-                (1.0, ra + d)
-            } else {
-                if ra.length_squared() * l2 - t * t >= r * r * l2 {
-                    return None;
-                }
-                let s = t / l2;
-                (s, ra + d * s)
-            };
-            (q.length_squared() < r * r).then_some((a, bn, xa, xb, Some((s, q))))
-        });
+        let segment_hits =
+            near.iter().map(|&(a, bn, s, q)| (a, bn, position(a as usize), position(bn as usize), Some((s, q))));
         let lone_hits = lone.iter().filter_map(|&i| {
             let x = position(i as usize);
             ((x - b.position).length_squared() <= r * r).then_some((i, i, x, x, None))
         });
-        for (a, bn, xa, xb, near) in segment_hits.chain(lone_hits) {
-            add(a, bn, xa, xb, near);
+        for (a, bn, xa, xb, deepest) in segment_hits.chain(lone_hits) {
+            add(a, bn, xa, xb, deepest);
         }
         out.candidates = list;
+        out.near = near;
+    }
+}
+
+/// The `candidates` (indices into `segments`) that come within `r` of `centre`,
+/// into `near` with their point nearest the centre: first |m - X| > r + l/2 is out,
+/// tested as |m - X|^2 > 2 r^2 + l^2 / 2 (>= (r + l/2)^2), m the segment's middle;
+/// then the segment's squared distance from the centre against r^2 (exact for a
+/// sphere, and no square root). With t = -ra . d, inside the segment
+/// |q|^2 = |ra|^2 - t^2 / l^2, tested multiplied by l^2: the division only for a
+/// segment that passes. A loop of its own, apart from the contacts' arithmetic.
+#[inline(never)]
+fn near_segments(
+    candidates: &[u32],
+    segments: &[(u32, u32)],
+    position: &impl Fn(usize) -> DVec3,
+    centre: DVec3,
+    r: f64,
+    near: &mut Vec<(u32, u32, f64, DVec3)>,
+) {
+    near.clear();
+    let reach = 2.0 * r * r;
+    for &j in candidates {
+        let (a, bn) = segments[j as usize];
+        let (xa, xb) = (position(a as usize), position(bn as usize));
+        let m = (xa + xb) * 0.5 - centre;
+        let d = xb - xa;
+        let l2 = d.length_squared();
+        if m.length_squared() > reach + 0.5 * l2 {
+            continue;
+        }
+        let ra = xa - centre;
+        let t = -ra.dot(d);
+        let (s, q) = if t <= 0.0 || l2 == 0.0 {
+            (0.0, ra)
+        } else if t >= l2 {
+            (1.0, ra + d)
+        } else {
+            if ra.length_squared() * l2 - t * t >= r * r * l2 {
+                continue;
+            }
+            let s = t / l2;
+            (s, ra + d * s)
+        };
+        if q.length_squared() < r * r {
+            near.push((a, bn, s, q));
+        }
     }
 }
 
