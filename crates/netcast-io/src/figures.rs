@@ -16,6 +16,7 @@ use plotters::coord::Shift;
 use plotters::element::DashedPathElement;
 use plotters::prelude::*;
 use plotters::style::{register_font, FontStyle};
+use std::io::Write;
 use std::path::Path;
 use std::sync::Once;
 
@@ -441,20 +442,25 @@ pub fn animation(path: &Path, case: &CaseResult) -> Result<()> {
         _ => 0.1,
     };
     let delay_ms = ((step_s * 1000.0).round() as u32).clamp(20, 1000);
-    let draw =
-        || -> DrawResult {
-            let root = BitMapBackend::gif(path, (640, 640), delay_ms)?.into_drawing_area();
-            let projected = || {
-                frames.iter().flat_map(|s| {
-                    let vis = case.topology.visible(s.released);
-                    s.position.iter().zip(vis).filter(|(_, v)| *v).map(|(p, _)| project(*p)).collect::<Vec<_>>()
-                })
-            };
-            let (u0, u1) = span(projected().map(|p| p.0));
-            let (v0, v1) = span(projected().map(|p| p.1));
-            let half = (u1 - u0).max(v1 - v0) * 0.55;
-            let (uc, vc) = ((u0 + u1) / 2.0, (v0 + v1) / 2.0);
-            for s in frames {
+    const SIZE: (u32, u32) = (640, 640);
+    let draw = || -> DrawResult {
+        let file = std::io::BufWriter::new(std::fs::File::create(path)?);
+        let mut gif = gif::Encoder::new(file, SIZE.0 as u16, SIZE.1 as u16, &[])?;
+        gif.set_repeat(gif::Repeat::Infinite)?;
+        let mut rgb = vec![0u8; 3 * (SIZE.0 * SIZE.1) as usize];
+        let projected = || {
+            frames.iter().flat_map(|s| {
+                let vis = case.topology.visible(s.released);
+                s.position.iter().zip(vis).filter(|(_, v)| *v).map(|(p, _)| project(*p)).collect::<Vec<_>>()
+            })
+        };
+        let (u0, u1) = span(projected().map(|p| p.0));
+        let (v0, v1) = span(projected().map(|p| p.1));
+        let half = (u1 - u0).max(v1 - v0) * 0.55;
+        let (uc, vc) = ((u0 + u1) / 2.0, (v0 + v1) / 2.0);
+        for s in frames {
+            {
+                let root = BitMapBackend::with_buffer(&mut rgb, SIZE).into_drawing_area();
                 root.fill(&WHITE)?;
                 let mut chart = ChartBuilder::on(&root)
                     .caption(format!("{}: t = {:.2} s (oblique view, launch axis z up)", case.name, s.t_s), (FONT, 20))
@@ -481,9 +487,73 @@ pub fn animation(path: &Path, case: &CaseResult) -> Result<()> {
                 chart.draw_series(std::iter::once(Circle::new(project(DVec3::ZERO), 5, BLACK.filled())))?;
                 root.present()?;
             }
-            Ok(())
-        };
+            let mut frame = gif_frame(SIZE, &rgb);
+            frame.delay = ((delay_ms + 5) / 10) as u16;
+            gif.write_frame(&frame)?;
+        }
+        gif.into_inner()?.flush()?;
+        Ok(())
+    };
     draw().map_err(|e| Error::write(path, e))
+}
+
+/// One GIF frame of an RGB image (3 bytes a pixel, rows top down). A frame with at
+/// most 256 colours keeps them exactly. One with more (the animation's frames
+/// have some 300 to 3,000: the anti-aliased text and lines blend their colours
+/// into the white ground) gets the 256 most frequent colours as its palette, ties
+/// broken by the colour's value, and every other colour becomes its nearest
+/// palette colour by squared RGB distance (the lowest index on a tie): the figure's
+/// own colours stay exact and only rare blends move. The same image gives the same
+/// bytes. (plotters' GIF backend quantised each frame with NeuQuant at speed 10,
+/// which took some 40 % of a reference `netcast run`.)
+pub fn gif_frame(size: (u32, u32), rgb: &[u8]) -> gif::Frame<'static> {
+    use std::collections::HashMap;
+    assert_eq!(rgb.len(), 3 * size.0 as usize * size.1 as usize, "an RGB image of the given size");
+    let colour = |px: &[u8]| [px[0], px[1], px[2]];
+    // How often each colour appears; runs of one colour (mostly the white
+    // ground) count without a lookup.
+    let mut count: HashMap<[u8; 3], u32> = HashMap::new();
+    let mut pixels = rgb.chunks_exact(3).map(colour).peekable();
+    while let Some(c) = pixels.next() {
+        let mut n = 1;
+        while pixels.next_if_eq(&c).is_some() {
+            n += 1;
+        }
+        *count.entry(c).or_default() += n;
+    }
+    let mut by_count: Vec<([u8; 3], u32)> = count.into_iter().collect();
+    by_count.sort_unstable_by(|a, b| b.1.cmp(&a.1).then(a.0.cmp(&b.0)));
+    let palette: Vec<[u8; 3]> = by_count.iter().take(256).map(|&(c, _)| c).collect();
+    let distance = |a: [u8; 3], b: [u8; 3]| -> u32 { (0..3).map(|k| (a[k] as i32 - b[k] as i32).pow(2) as u32).sum() };
+    let index: HashMap<[u8; 3], u8> = by_count
+        .iter()
+        .enumerate()
+        .map(|(i, &(c, _))| {
+            let nearest = if i < 256 {
+                i
+            } else {
+                (0..palette.len()).min_by_key(|&j| (distance(c, palette[j]), j)).expect("a palette of 256")
+            };
+            (c, nearest as u8)
+        })
+        .collect();
+    let mut buffer = Vec::with_capacity(rgb.len() / 3);
+    let mut last: Option<([u8; 3], u8)> = None;
+    for c in rgb.chunks_exact(3).map(colour) {
+        let i = match last {
+            Some((lc, li)) if lc == c => li,
+            _ => index[&c],
+        };
+        last = Some((c, i));
+        buffer.push(i);
+    }
+    gif::Frame {
+        width: size.0 as u16,
+        height: size.1 as u16,
+        buffer: buffer.into(),
+        palette: Some(palette.concat()),
+        ..gif::Frame::default()
+    }
 }
 
 /// The figures of an ensemble: file stem and caption.
