@@ -498,9 +498,9 @@ pub fn animation(path: &Path, case: &CaseResult) -> Result<()> {
 }
 
 /// One GIF frame of an RGB image (3 bytes a pixel, rows top down). A frame with at
-/// most 256 colours keeps them exactly. One with more (the animation's frames
-/// have some 300 to 3,000: the anti-aliased text and lines blend their colours
-/// into the white ground) gets the 256 most frequent colours as its palette, ties
+/// most 256 colours keeps them exactly. One with more (every frame of the
+/// animation: the anti-aliased text and lines blend their colours into the white
+/// ground) gets the 256 most frequent colours as its palette, ties
 /// broken by the colour's value, and every other colour becomes its nearest
 /// palette colour by squared RGB distance (the lowest index on a tie): the figure's
 /// own colours stay exact and only rare blends move. The same image gives the same

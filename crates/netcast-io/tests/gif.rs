@@ -88,3 +88,9 @@ fn the_same_frames_give_the_same_bytes() {
     assert_eq!(a.buffer, b.buffer);
     assert_eq!(a.palette, b.palette);
 }
+
+#[test]
+fn a_frame_of_one_colour_round_trips() {
+    let rgb = [40u8, 90, 200].repeat(64 * 32);
+    assert_eq!(round_trip((64, 32), std::slice::from_ref(&rgb)), vec![rgb]);
+}
