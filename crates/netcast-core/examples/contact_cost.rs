@@ -4,10 +4,13 @@
 //! the catch (the broad phase alone) and at times during it, measures 41 rounds
 //! of 200 steps and of 200 contact passes
 //! (`TargetPose::contacts`, the whole of the contact's work in a force
-//! evaluation) at the same state.
+//! evaluation) at the same state. With `--whole-flight` it measures every 0.1 s
+//! from 0.1 s to 4.9 s instead, and ends with the whole flight's share (the sum of
+//! the passes over the sum of the steps, the samples equally spaced in time) and
+//! the largest.
 //!
 //! ```text
-//! cargo run --release -p netcast-core --example contact_cost
+//! cargo run --release -p netcast-core --example contact_cost [-- --whole-flight]
 //! ```
 
 use netcast_core::forces::contact::{ContactSet, TargetPose};
@@ -25,7 +28,10 @@ fn main() {
     let mut sim = Simulation::new(&s).unwrap();
     let n = 200;
     println!("time s  contacts  step us  contact us  contact share");
-    for t in [0.5, 1.2, 2.5, 3.6] {
+    let whole = std::env::args().any(|a| a == "--whole-flight");
+    let times: Vec<f64> = if whole { (1..=49).map(|i| i as f64 * 0.1).collect() } else { vec![0.5, 1.2, 2.5, 3.6] };
+    let (mut step_sum, mut pass_sum, mut largest) = (0.0, 0.0, 0.0f64);
+    for t in times {
         while sim.state().time < t {
             sim.step().unwrap();
         }
@@ -61,13 +67,22 @@ fn main() {
             shares.push(pass / step);
         }
         let (step, pass) = (median(steps), median(passes));
+        let share = median(shares);
+        (step_sum, pass_sum, largest) = (step_sum + step, pass_sum + pass, largest.max(share));
         println!(
             "{:6.2}  {:8}  {:7.2}  {:10.2}  {:12.1} %",
             sim.state().time,
             set.points.len(),
             step * 1e6,
             pass * 1e6,
-            100.0 * median(shares)
+            100.0 * share
+        );
+    }
+    if whole {
+        println!(
+            "whole flight: {:.1} % of the step time, at the most {:.1} %",
+            100.0 * pass_sum / step_sum,
+            100.0 * largest
         );
     }
 }
