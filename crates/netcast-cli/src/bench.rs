@@ -168,8 +168,9 @@ pub enum Span {
     /// Steps until this much wall time has passed, s (at least 10 steps).
     Wall(f64),
     /// Exactly this many steps. The simulation then does the same work on every
-    /// machine, so its peak memory is the same: the time series it keeps grows with
-    /// the steps flown, and a wall-time span flies more steps on a faster machine.
+    /// machine, so its peak memory is the same: the records of the flight it keeps
+    /// grow with the steps flown, and a wall-time span flies more steps on a faster
+    /// machine.
     Steps(u64),
 }
 

@@ -96,7 +96,7 @@ fn memory_count_is_exact_and_speedup_is_reported_when_asked() {
     ]);
     // The same simulation, the same number of steps, holds the same bytes, whatever
     // else the process does. (With a wall-time span the two flew different numbers
-    // of steps, and the time series they keep could differ by a reallocation: this
+    // of steps, and the records of the flight they keep could differ by a reallocation: this
     // failed in CI at 67,012 against 67,068 bytes.)
     assert_eq!(a["sizes"][0]["steps"], 30000);
     assert_eq!(b["sizes"][0]["steps"], 30000);
