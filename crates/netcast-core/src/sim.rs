@@ -304,7 +304,7 @@ struct CaptureTracker {
     /// masses, which swing about it) less the target's centre at each output row.
     separation: Vec<(f64, DVec3)>,
     /// A buffer for counting the nodes in contact.
-    scratch: Vec<u32>,
+    scratch: crate::forces::contact::NodeMarks,
     first_contact: Option<f64>,
     max_force: f64,
     max_nodes: usize,

@@ -382,23 +382,56 @@ struct Candidates {
 impl ContactSet {
     /// The nodes that carry a contact force, counted once each.
     pub fn nodes(&self) -> usize {
-        self.nodes_with(&mut Vec::new())
+        self.nodes_with(&mut NodeMarks::default())
     }
 
-    /// [`ContactSet::nodes`], with a scratch buffer.
-    pub fn nodes_with(&self, n: &mut Vec<u32>) -> usize {
-        n.clear();
+    /// [`ContactSet::nodes`], with marks kept from call to call (one pass over the
+    /// contacts, no sort).
+    pub fn nodes_with(&self, marks: &mut NodeMarks) -> usize {
+        marks.next();
+        let mut count = 0;
         for c in &self.points {
             if c.s < 1.0 {
-                n.push(c.a);
+                count += marks.mark(c.a) as usize;
             }
             if c.s > 0.0 && c.b != c.a {
-                n.push(c.b);
+                count += marks.mark(c.b) as usize;
             }
         }
-        n.sort_unstable();
-        n.dedup();
-        n.len()
+        count
+    }
+}
+
+/// Scratch for counting distinct nodes: the count in which each node was last
+/// marked, so that a new count needs no clearing.
+#[derive(Clone, Debug, Default)]
+pub struct NodeMarks {
+    /// This count's stamp.
+    stamp: u32,
+    /// The stamp of each node's last mark (0: never).
+    marked: Vec<u32>,
+}
+
+impl NodeMarks {
+    /// Starts a new count.
+    fn next(&mut self) {
+        if self.stamp == u32::MAX {
+            self.marked.fill(0);
+            self.stamp = 0;
+        }
+        self.stamp += 1;
+    }
+
+    /// Marks node `i`; whether it was not yet marked in this count.
+    #[inline]
+    fn mark(&mut self, i: u32) -> bool {
+        let i = i as usize;
+        if i >= self.marked.len() {
+            self.marked.resize(i + 1, 0);
+        }
+        let new = self.marked[i] != self.stamp;
+        self.marked[i] = self.stamp;
+        new
     }
 }
 
@@ -865,6 +898,40 @@ pub fn add_to_nodes(set: &ContactSet, mut add: impl FnMut(usize, DVec3)) {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// The marks count each node once, across many counts with one scratch, as a
+    /// sort and dedup of the nodes does; a contact at an end counts that end only.
+    #[test]
+    fn node_count_with_marks_equals_sort_and_dedup() {
+        let mut marks = NodeMarks::default();
+        let mut seed = 7u64;
+        let mut next = |m: u64| {
+            seed = seed.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+            (seed >> 33) % m
+        };
+        for round in 0..200 {
+            let mut set = ContactSet::default();
+            for _ in 0..next(40) {
+                let a = next(30) as u32;
+                let b = if next(4) == 0 { a } else { next(30) as u32 };
+                let s = [0.0, 0.25, 1.0][next(3) as usize];
+                set.points.push(ContactPoint { a, b, s, depth: 0.0, force: ContactForce::default() });
+            }
+            let mut nodes: Vec<u32> = Vec::new();
+            for c in &set.points {
+                if c.s < 1.0 {
+                    nodes.push(c.a);
+                }
+                if c.s > 0.0 && c.b != c.a {
+                    nodes.push(c.b);
+                }
+            }
+            nodes.sort_unstable();
+            nodes.dedup();
+            assert_eq!(set.nodes_with(&mut marks), nodes.len(), "round {round}");
+            assert_eq!(set.nodes(), nodes.len());
+        }
+    }
 
     #[test]
     fn distances_of_the_shapes() {
