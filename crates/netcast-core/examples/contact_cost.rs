@@ -9,8 +9,10 @@
 //! the passes over the sum of the steps, the samples equally spaced in time) and
 //! the largest.
 //!
+//! A scenario file given as an argument (`*.toml`) is flown instead.
+//!
 //! ```text
-//! cargo run --release -p netcast-core --example contact_cost [-- --whole-flight]
+//! cargo run --release -p netcast-core --example contact_cost [-- [--whole-flight] [SCENARIO.toml]]
 //! ```
 
 use netcast_core::forces::contact::{ContactSet, TargetPose};
@@ -23,8 +25,9 @@ fn median(mut v: Vec<f64>) -> f64 {
 }
 
 fn main() {
-    let path = concat!(env!("CARGO_MANIFEST_DIR"), "/../../scenarios/capture-sphere.toml");
-    let s: Scenario = toml::from_str(&std::fs::read_to_string(path).unwrap()).unwrap();
+    let default = concat!(env!("CARGO_MANIFEST_DIR"), "/../../scenarios/capture-sphere.toml").to_string();
+    let path = std::env::args().skip(1).find(|a| a.ends_with(".toml")).unwrap_or(default);
+    let s: Scenario = toml::from_str(&std::fs::read_to_string(&path).unwrap()).unwrap();
     let mut sim = Simulation::new(&s).unwrap();
     let n = 200;
     println!("time s  contacts  step us  contact us  contact share");

@@ -539,6 +539,19 @@ fn box_deepest(h: DVec3, pa: DVec3, d: DVec3) -> (f64, f64, DVec3) {
     (s, v, if g.length_squared() > 1e-24 { g } else { normal(m(s).1) })
 }
 
+/// Whether the segment `pa + s d`, `s` in [0, 1], lies wholly outside one face
+/// plane of the box of half extents `h` (body axes): both ends beyond it, with
+/// the face functions `f_j(s) = c_j + e_j s` of [`box_deepest`] computed as it
+/// computes them. Then every `f_j(s)` it evaluates for that face is positive
+/// (the rounding of `c_j + e_j s` is monotone in `s`), so its `phi` is positive:
+/// a miss, found with six tests instead of its up to 9 crossings.
+fn box_misses(h: DVec3, pa: DVec3, d: DVec3) -> bool {
+    (0..3).any(|i| {
+        let (up, down) = (pa[i] - h[i], -pa[i] - h[i]);
+        (up > 0.0 && up + d[i] > 0.0) || (down > 0.0 && down + -d[i] > 0.0)
+    })
+}
+
 /// What a candidate for the deepest point of a segment in a cylinder is.
 #[derive(Clone, Copy, PartialEq)]
 enum CylinderPoint {
@@ -774,6 +787,11 @@ impl TargetPose<'_> {
                     } else {
                         (to_body * (xa - b.position), to_body * (xb - b.position))
                     };
+                    if let Shape::Box { half_extents } = *self.shape {
+                        if box_misses(half_extents, pa, pb - pa) {
+                            return;
+                        }
+                    }
                     if a != bn && matches!(self.shape, Shape::Cylinder { .. }) {
                         // Lipschitz test: phi >= (phi_a + phi_b - l) / 2 along the segment.
                         let l = (pb - pa).length();
@@ -898,6 +916,36 @@ pub fn add_to_nodes(set: &ContactSet, mut add: impl FnMut(usize, DVec3)) {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// The face-plane test only rejects what `box_deepest` finds outside: over
+    /// 20,000 random segments about a box (ends up to 2.5 half extents out, some
+    /// of zero length), every segment it rejects has phi >= 0; and it rejects most
+    /// of those that miss.
+    #[test]
+    fn box_face_test_rejects_only_misses() {
+        let h = DVec3::new(1.0, 0.8, 0.6);
+        let mut seed = 11u64;
+        let mut uniform = || {
+            seed = seed.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+            (seed >> 11) as f64 / (1u64 << 53) as f64 * 2.0 - 1.0
+        };
+        let (mut rejected, mut misses, mut hits) = (0, 0, 0);
+        for n in 0..20_000 {
+            let pa = DVec3::new(uniform(), uniform(), uniform()) * h * 2.5;
+            let pb = if n % 10 == 0 { pa } else { DVec3::new(uniform(), uniform(), uniform()) * h * 2.5 };
+            let (_, phi, _) = box_deepest(h, pa, pb - pa);
+            let reject = box_misses(h, pa, pb - pa);
+            assert!(!reject || phi >= 0.0, "rejected a contact: {pa} {pb} phi {phi}");
+            if phi >= 0.0 {
+                misses += 1;
+                rejected += reject as usize;
+            } else {
+                hits += 1;
+            }
+        }
+        assert!(hits > 1000 && misses > 1000, "{hits} hits, {misses} misses");
+        assert!(rejected * 2 > misses, "rejected {rejected} of {misses} misses");
+    }
 
     /// The marks count each node once, across many counts with one scratch, as a
     /// sort and dedup of the nodes does; a contact at an end counts that end only.
