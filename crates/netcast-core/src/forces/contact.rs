@@ -924,15 +924,12 @@ mod tests {
     #[test]
     fn box_face_test_rejects_only_misses() {
         let h = DVec3::new(1.0, 0.8, 0.6);
-        let mut seed = 11u64;
-        let mut uniform = || {
-            seed = seed.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
-            (seed >> 11) as f64 / (1u64 << 53) as f64 * 2.0 - 1.0
-        };
+        let mut rng = crate::rng::Rng::new(11);
+        let mut point = || DVec3::new(rng.uniform_in(-1.0, 1.0), rng.uniform_in(-1.0, 1.0), rng.uniform_in(-1.0, 1.0));
         let (mut rejected, mut misses, mut hits) = (0, 0, 0);
         for n in 0..20_000 {
-            let pa = DVec3::new(uniform(), uniform(), uniform()) * h * 2.5;
-            let pb = if n % 10 == 0 { pa } else { DVec3::new(uniform(), uniform(), uniform()) * h * 2.5 };
+            let pa = point() * h * 2.5;
+            let pb = if n % 10 == 0 { pa } else { point() * h * 2.5 };
             let (_, phi, _) = box_deepest(h, pa, pb - pa);
             let reject = box_misses(h, pa, pb - pa);
             assert!(!reject || phi >= 0.0, "rejected a contact: {pa} {pb} phi {phi}");
@@ -952,17 +949,13 @@ mod tests {
     #[test]
     fn node_count_with_marks_equals_sort_and_dedup() {
         let mut marks = NodeMarks::default();
-        let mut seed = 7u64;
-        let mut next = |m: u64| {
-            seed = seed.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
-            (seed >> 33) % m
-        };
+        let mut rng = crate::rng::Rng::new(7);
         for round in 0..200 {
             let mut set = ContactSet::default();
-            for _ in 0..next(40) {
-                let a = next(30) as u32;
-                let b = if next(4) == 0 { a } else { next(30) as u32 };
-                let s = [0.0, 0.25, 1.0][next(3) as usize];
+            for _ in 0..rng.below(40) {
+                let a = rng.below(30) as u32;
+                let b = if rng.below(4) == 0 { a } else { rng.below(30) as u32 };
+                let s = [0.0, 0.25, 1.0][rng.below(3)];
                 set.points.push(ContactPoint { a, b, s, depth: 0.0, force: ContactForce::default() });
             }
             let mut nodes: Vec<u32> = Vec::new();
