@@ -363,8 +363,29 @@ impl PartialEq for ContactSet {
 /// 1.54 us in `examples/contact_cost`, which leaves out the rebuilds they add).
 const BROAD_MARGIN: f64 = 0.1;
 
+/// How much farther than its rounding (some 1e-15 m at a net's sizes) a segment
+/// must be from the target, m, to be left out of the passes while it cannot
+/// have reached it (the clearances of [`Candidates`]).
+const CLEARANCE_TOLERANCE: f64 = 1e-9;
+
 /// The broad phase's memory: the segments (by index) that lay within `radius` of
 /// the target's centre when it was built, and the net's nodes and the centre then.
+///
+/// For a box or a cylinder, also each candidate's clearance: a segment found
+/// clear of the target by `phi > 0` (or a lower bound of it) cannot touch it
+/// while neither end has moved `phi` relative to the body, since `phi` is
+/// 1-Lipschitz in the body-axes positions of the ends (the largest of 1-Lipschitz
+/// functions, [`box_deepest`], [`cylinder_deepest`], and a segment's points move
+/// no farther than its ends). An end at `x` (world) has the body-axes position
+/// `p = R^T (x - c)`, so that, with `o = x - c` its offset from the centre,
+/// `|p - p_j| <= |o - o_j| + |R - R_j| |o_j|`. The orientation's change is
+/// bounded without trigonometry: for unit quaternions with `q . q' >= 0`,
+/// `|R - R'| = 2 sin(theta / 2) <= 4 sin(theta / 4) = 2 |q - q'|`, and the sum of
+/// `2 min(|q - q'|, |q + q'|)` over the passes (`turned`) bounds it across many.
+/// A candidate is then skipped while
+/// `max(|o_a - o_aj|, |o_b - o_bj|) < phi_j - (turned - turned_j) max(|o_aj|, |o_bj|)`,
+/// with `phi_j` less [`CLEARANCE_TOLERANCE`]: the pass's result is exactly that
+/// of testing it.
 #[derive(Clone, Debug, Default)]
 struct Candidates {
     /// Indices into the segments, in order.
@@ -377,6 +398,38 @@ struct Candidates {
     radius: f64,
     /// How many segments there were.
     count: usize,
+    /// Each candidate's clearance at its last test (a box or a cylinder).
+    clearance: Vec<Clearance>,
+    /// The target's orientation at the last pass.
+    orientation: DQuat,
+    /// The bound on the body's turning since the list was built (the sum of
+    /// `2 min(|q - q'|, |q + q'|)` over the passes).
+    turned: f64,
+}
+
+/// A candidate segment's clearance from the target at its last test.
+#[derive(Clone, Copy, Debug, Default)]
+struct Clearance {
+    /// A lower bound of its distance from the target, less [`CLEARANCE_TOLERANCE`],
+    /// m (not positive: test it).
+    clear: f64,
+    /// Its ends' offsets from the target's centre, m (world axes).
+    offset_a: DVec3,
+    /// See `offset_a`.
+    offset_b: DVec3,
+    /// The larger of their lengths, m.
+    reach: f64,
+    /// [`Candidates::turned`] then.
+    turned: f64,
+}
+
+/// What the narrow phase finds of a segment and a box or a cylinder.
+enum Narrow {
+    /// Clear of the target by at least this, m (a positive `phi` or a lower bound).
+    Clear(f64),
+    /// The deepest point: `s`, `phi`, the world normal and the depth's gradient
+    /// length (1 but on a ridge).
+    Deepest(f64, f64, DVec3, f64),
 }
 
 impl ContactSet {
@@ -539,17 +592,20 @@ fn box_deepest(h: DVec3, pa: DVec3, d: DVec3) -> (f64, f64, DVec3) {
     (s, v, if g.length_squared() > 1e-24 { g } else { normal(m(s).1) })
 }
 
-/// Whether the segment `pa + s d`, `s` in [0, 1], lies wholly outside one face
-/// plane of the box of half extents `h` (body axes): both ends beyond it, with
-/// the face functions `f_j(s) = c_j + e_j s` of [`box_deepest`] computed as it
-/// computes them. Then every `f_j(s)` it evaluates for that face is positive
-/// (the rounding of `c_j + e_j s` is monotone in `s`), so its `phi` is positive:
-/// a miss, found with six tests instead of its up to 9 crossings.
-fn box_misses(h: DVec3, pa: DVec3, d: DVec3) -> bool {
-    (0..3).any(|i| {
+/// A lower bound of how far the segment `pa + s d`, `s` in [0, 1], lies outside
+/// the box of half extents `h` (body axes), positive when it lies wholly outside
+/// one face plane: the largest over the faces of the face function
+/// `f_j(s) = c_j + e_j s` of [`box_deepest`] at the nearer end, computed as it
+/// computes them. Then every `f_j(s)` it evaluates for that face is at least
+/// this (the rounding of `c_j + e_j s` is monotone in `s`), so its `phi` is: a
+/// miss, found with six tests instead of its up to 9 crossings.
+fn box_clearance(h: DVec3, pa: DVec3, d: DVec3) -> f64 {
+    let mut clear = f64::NEG_INFINITY;
+    for i in 0..3 {
         let (up, down) = (pa[i] - h[i], -pa[i] - h[i]);
-        (up > 0.0 && up + d[i] > 0.0) || (down > 0.0 && down + -d[i] > 0.0)
-    })
+        clear = clear.max(up.min(up + d[i])).max(down.min(down + -d[i]));
+    }
+    clear
 }
 
 /// What a candidate for the deepest point of a segment in a cylinder is.
@@ -717,8 +773,11 @@ impl TargetPose<'_> {
     /// once a node has moved `BROAD_MARGIN r / 2` relative to the centre). Of
     /// those, segments away from the target are skipped by two tests against its
     /// bounding sphere that need no square root: the segment's own bounding
-    /// sphere, then its distance from the centre. The result is that of testing
-    /// every segment.
+    /// sphere, then its distance from the centre. A box or a cylinder then skips
+    /// the segments whose clearance at their last test the ends have not yet
+    /// used up ([`Candidates`]), and tests the rest: its face planes (a box), a
+    /// Lipschitz bound (a cylinder), then the deepest point. The result is that of
+    /// testing every segment.
     #[allow(clippy::too_many_arguments)]
     pub fn contacts(
         &self,
@@ -764,47 +823,17 @@ impl TargetPose<'_> {
             }
             list.nodes.clear();
             list.nodes.extend(segment_nodes.iter().map(|&i| position(i as usize)));
+            list.clearance.clear();
+            list.clearance.resize(list.segments.len(), Clearance::default());
+            (list.orientation, list.turned) = (b.orientation, 0.0);
             (list.centre, list.radius, list.count) = (b.position, r, segments.len());
         }
         let to_body: DQuat = b.orientation.inverse();
         let im_body = if self.fixed { 0.0 } else { 1.0 / self.mass.mass };
         let omega = if self.fixed { DVec3::ZERO } else { b.omega_world(self.mass) };
-        // A sphere is the same in every orientation: it works in the world frame,
-        // and the broad phase's distance test already is its exact test.
-        let sphere = matches!(self.shape, Shape::Sphere { .. });
-        // `near`: for a sphere, the deepest point (s, its offset from the centre),
-        // which the broad phase has found already.
-        let mut add = |a: u32, bn: u32, xa: DVec3, xb: DVec3, near: Option<(f64, DVec3)>| {
-            // The normal n and the depth's gradient length |g| (1 but on a ridge).
-            let (s, phi, n, gl) = match (near, *self.shape) {
-                (Some((s, q)), Shape::Sphere { radius }) => {
-                    let l = q.length();
-                    (s, l - radius, if l > 0.0 { q * (1.0 / l) } else { DVec3::Z }, 1.0)
-                }
-                _ => {
-                    let (pa, pb) = if sphere {
-                        (xa - b.position, xb - b.position)
-                    } else {
-                        (to_body * (xa - b.position), to_body * (xb - b.position))
-                    };
-                    if let Shape::Box { half_extents } = *self.shape {
-                        if box_misses(half_extents, pa, pb - pa) {
-                            return;
-                        }
-                    }
-                    if a != bn && matches!(self.shape, Shape::Cylinder { .. }) {
-                        // Lipschitz test: phi >= (phi_a + phi_b - l) / 2 along the segment.
-                        let l = (pb - pa).length();
-                        let (fa, fb) = (self.shape.distance(pa).0, self.shape.distance(pb).0);
-                        if fa + fb - l > 0.0 {
-                            return;
-                        }
-                    }
-                    let (s, phi, g) = self.deepest(pa, pb);
-                    let gl = g.length();
-                    (s, phi, if sphere { g / gl } else { b.orientation * (g / gl) }, gl)
-                }
-            };
+        // The contact of a segment (or lone node, `a == bn`) at its deepest point
+        // `s`, with `phi` there, the world normal `n` and the depth's gradient length.
+        let mut add = |a: u32, bn: u32, xa: DVec3, xb: DVec3, (s, phi, n, gl): (f64, f64, DVec3, f64)| {
             if phi >= 0.0 {
                 return;
             }
@@ -836,31 +865,139 @@ impl TargetPose<'_> {
             out.elastic_energy += 0.5 * law.stiffness * depth * depth;
             out.points.push(ContactPoint { a, b: bn, s, depth, force: f });
         };
-        let mut near = std::mem::take(&mut out.near);
-        near_segments(&list.segments, segments, &position, b.position, r, &mut near);
-        // The segments that pass, then the lone nodes within the bounding sphere,
-        // in one stream (one call of `add`, which the compiler then inlines).
-        let segment_hits =
-            near.iter().map(|&(a, bn, s, q)| (a, bn, position(a as usize), position(bn as usize), Some((s, q))));
-        let lone_hits = lone.iter().filter_map(|&i| {
+        let deepest = |narrow: Narrow| match narrow {
+            Narrow::Deepest(s, phi, n, gl) => (s, phi, n, gl),
+            Narrow::Clear(_) => (0.0, f64::INFINITY, DVec3::ZERO, 1.0),
+        };
+        if let Shape::Sphere { radius } = *self.shape {
+            // A sphere is the same in every orientation: it works in the world
+            // frame, and the broad phase's distance test is its exact test, which
+            // finds the deepest point (s, its offset q from the centre).
+            let mut near = std::mem::take(&mut out.near);
+            near_segments(&list.segments, segments, &position, b.position, r, &mut near);
+            for &(a, bn, s, q) in &near {
+                let l = q.length();
+                let n = if l > 0.0 { q * (1.0 / l) } else { DVec3::Z };
+                add(a, bn, position(a as usize), position(bn as usize), (s, l - radius, n, 1.0));
+            }
+            out.near = near;
+        } else {
+            // The bound on the body's turning since the last pass.
+            let (q, q0) = (b.orientation, list.orientation);
+            list.turned += 2.0 * (q - q0).length().min((q + q0).length());
+            list.orientation = q;
+            let c = b.position;
+            for (k, &j) in list.segments.iter().enumerate() {
+                let (a, bn) = segments[j as usize];
+                let (xa, xb) = (position(a as usize), position(bn as usize));
+                let (oa, ob) = (xa - c, xb - c);
+                let w = &mut list.clearance[k];
+                if w.clear > 0.0 {
+                    let budget = w.clear - (list.turned - w.turned) * w.reach;
+                    let moved = (oa - w.offset_a).length_squared().max((ob - w.offset_b).length_squared());
+                    if budget > 0.0 && moved < budget * budget {
+                        continue; // it cannot have reached the target
+                    }
+                }
+                if nearest_within(xa, xb, c, r).is_none() {
+                    w.clear = 0.0;
+                    continue;
+                }
+                let narrow = self.narrow(to_body, oa, ob, a == bn);
+                w.clear = match narrow {
+                    Narrow::Clear(phi) | Narrow::Deepest(_, phi, _, _) if phi > 0.0 => phi - CLEARANCE_TOLERANCE,
+                    _ => 0.0,
+                };
+                if w.clear > 0.0 {
+                    (w.offset_a, w.offset_b) = (oa, ob);
+                    w.reach = oa.length().max(ob.length());
+                    w.turned = list.turned;
+                }
+                add(a, bn, xa, xb, deepest(narrow));
+            }
+        }
+        // The lone nodes within the bounding sphere.
+        for &i in lone {
             let x = position(i as usize);
-            ((x - b.position).length_squared() <= r * r).then_some((i, i, x, x, None))
-        });
-        for (a, bn, xa, xb, deepest) in segment_hits.chain(lone_hits) {
-            add(a, bn, xa, xb, deepest);
+            let o = x - b.position;
+            if o.length_squared() > r * r {
+                continue;
+            }
+            let found = if let Shape::Sphere { .. } = *self.shape {
+                let (s, phi, g) = self.deepest(o, o);
+                let gl = g.length();
+                (s, phi, g / gl, gl)
+            } else {
+                deepest(self.narrow(to_body, o, o, true))
+            };
+            add(i, i, x, x, found);
         }
         out.candidates = list;
-        out.near = near;
+    }
+
+    /// The narrow phase of a box or a cylinder for the segment whose ends lie at
+    /// `oa` and `ob` from the centre (world axes; `lone`: a lone node, `oa == ob`),
+    /// `to_body` the inverse of the body's orientation.
+    #[inline]
+    fn narrow(&self, to_body: DQuat, oa: DVec3, ob: DVec3, lone: bool) -> Narrow {
+        let (pa, pb) = (to_body * oa, to_body * ob);
+        match *self.shape {
+            Shape::Box { half_extents } => {
+                let clear = box_clearance(half_extents, pa, pb - pa);
+                if clear > 0.0 {
+                    return Narrow::Clear(clear);
+                }
+            }
+            Shape::Cylinder { .. } if !lone => {
+                // Lipschitz test: phi >= (phi_a + phi_b - l) / 2 along the segment.
+                let l = (pb - pa).length();
+                let (fa, fb) = (self.shape.distance(pa).0, self.shape.distance(pb).0);
+                if fa + fb - l > 0.0 {
+                    return Narrow::Clear(0.5 * (fa + fb - l));
+                }
+            }
+            _ => {}
+        }
+        let (s, phi, g) = self.deepest(pa, pb);
+        let gl = g.length();
+        Narrow::Deepest(s, phi, self.body.orientation * (g / gl), gl)
     }
 }
 
+/// The point nearest `centre` of the segment `xa`-`xb`, when it comes within `r`
+/// of it: `(s, offset from the centre)`.
+/// First |m - X| > r + l/2 is out, tested as |m - X|^2 > 2 r^2 + l^2 / 2
+/// (>= (r + l/2)^2), m the segment's middle; then the segment's squared distance
+/// from the centre against r^2 (exact for a sphere, and no square root). With
+/// t = -ra . d, inside the segment |q|^2 = |ra|^2 - t^2 / l^2, tested multiplied
+/// by l^2: the division only for a segment that passes.
+#[inline(always)]
+fn nearest_within(xa: DVec3, xb: DVec3, centre: DVec3, r: f64) -> Option<(f64, DVec3)> {
+    let m = (xa + xb) * 0.5 - centre;
+    let d = xb - xa;
+    let l2 = d.length_squared();
+    if m.length_squared() > 2.0 * r * r + 0.5 * l2 {
+        return None;
+    }
+    let ra = xa - centre;
+    let t = -ra.dot(d);
+    let (s, q) = if t <= 0.0 || l2 == 0.0 {
+        (0.0, ra)
+    } else if t >= l2 {
+        (1.0, ra + d)
+    } else {
+        if ra.length_squared() * l2 - t * t >= r * r * l2 {
+            return None;
+        }
+        let s = t / l2;
+        (s, ra + d * s)
+    };
+    (q.length_squared() < r * r).then_some((s, q))
+}
+
 /// The `candidates` (indices into `segments`) that come within `r` of `centre`,
-/// into `near` with their point nearest the centre: first |m - X| > r + l/2 is out,
-/// tested as |m - X|^2 > 2 r^2 + l^2 / 2 (>= (r + l/2)^2), m the segment's middle;
-/// then the segment's squared distance from the centre against r^2 (exact for a
-/// sphere, and no square root). With t = -ra . d, inside the segment
-/// |q|^2 = |ra|^2 - t^2 / l^2, tested multiplied by l^2: the division only for a
-/// segment that passes. A loop of its own, apart from the contacts' arithmetic.
+/// into `near` with their point nearest the centre ([`nearest_within`]). A loop of
+/// its own, apart from the contacts' arithmetic.
 #[inline(never)]
 fn near_segments(
     candidates: &[u32],
@@ -871,30 +1008,10 @@ fn near_segments(
     near: &mut Vec<(u32, u32, f64, DVec3)>,
 ) {
     near.clear();
-    let reach = 2.0 * r * r;
     for &j in candidates {
         let (a, bn) = segments[j as usize];
         let (xa, xb) = (position(a as usize), position(bn as usize));
-        let m = (xa + xb) * 0.5 - centre;
-        let d = xb - xa;
-        let l2 = d.length_squared();
-        if m.length_squared() > reach + 0.5 * l2 {
-            continue;
-        }
-        let ra = xa - centre;
-        let t = -ra.dot(d);
-        let (s, q) = if t <= 0.0 || l2 == 0.0 {
-            (0.0, ra)
-        } else if t >= l2 {
-            (1.0, ra + d)
-        } else {
-            if ra.length_squared() * l2 - t * t >= r * r * l2 {
-                continue;
-            }
-            let s = t / l2;
-            (s, ra + d * s)
-        };
-        if q.length_squared() < r * r {
+        if let Some((s, q)) = nearest_within(xa, xb, centre, r) {
             near.push((a, bn, s, q));
         }
     }
@@ -917,6 +1034,103 @@ pub fn add_to_nodes(set: &ContactSet, mut add: impl FnMut(usize, DVec3)) {
 mod tests {
     use super::*;
 
+    /// The clearances leave the passes' result exactly that of testing every
+    /// segment: a net of 14 x 14 nodes about a box and about a cylinder, breathing
+    /// in and out across its surface, turning about another axis than the body
+    /// or neither turning, gives over 3000 passes the same contacts, forces and energy as a
+    /// fresh set (no list, no clearances) at every pass; and the clearances are
+    /// in use (at least a third of the candidates have one as a pass begins).
+    #[test]
+    fn clearances_leave_the_contacts_those_of_testing_every_segment() {
+        let law = ContactLaw { stiffness: 1000.0, damping_ratio: 0.5, friction: 0.3 };
+        let mass = MassProperties { mass: 400.0, inertia: DVec3::new(100.0, 150.0, 200.0) };
+        let shapes =
+            [Shape::Box { half_extents: DVec3::new(1.0, 0.8, 0.6) }, Shape::Cylinder { radius: 0.8, half_length: 1.0 }];
+        for (shape, spin) in shapes.into_iter().flat_map(|s| [(s, 1.0), (s, 0.0)]) {
+            let mut rng = crate::rng::Rng::new(5);
+            let n = 14;
+            // Each node: its direction from the centre, its distance to the surface
+            // along it, and its offset and phase across the surface.
+            let nodes: Vec<(DVec3, f64, f64, f64)> = (0..n * n)
+                .map(|k| {
+                    let (u, v) = ((k % n) as f64 / (n - 1) as f64, (k / n) as f64 / (n - 1) as f64);
+                    let (lat, lon) = ((u - 0.5) * 2.8, v * 5.5);
+                    let dir = DVec3::new(lat.cos() * lon.cos(), lat.cos() * lon.sin(), lat.sin());
+                    let (mut lo, mut hi) = (0.0, 3.0);
+                    for _ in 0..60 {
+                        let mid = 0.5 * (lo + hi);
+                        if shape.distance(dir * mid).0 < 0.0 {
+                            lo = mid
+                        } else {
+                            hi = mid
+                        }
+                    }
+                    (dir, lo, rng.uniform_in(-0.05, 0.15), rng.uniform_in(0.0, 6.0))
+                })
+                .collect();
+            let mut segments = Vec::new();
+            for k in 0..n * n {
+                if k % n + 1 < n {
+                    segments.push((k as u32, k as u32 + 1));
+                }
+                if k + n < n * n {
+                    segments.push((k as u32, (k + n) as u32));
+                }
+            }
+            let segment_nodes: Vec<u32> = (0..(n * n) as u32).collect();
+            let mut kept = ContactSet::default();
+            let (mut contacts, mut tests, mut skipped) = (0, 0, 0);
+            let dt = 1e-3;
+            for step in 0..3000 {
+                let t = step as f64 * dt;
+                let body = RigidBody {
+                    position: DVec3::new(0.3 * t, -0.2 * t, 12.0 + 0.1 * t),
+                    velocity: DVec3::new(0.3, -0.2, 0.1),
+                    orientation: DQuat::from_scaled_axis(DVec3::new(0.3, 3.0, 0.2) * (spin * t))
+                        * DQuat::from_euler(glam::EulerRot::XYZ, 0.2, 0.3, 0.5),
+                    momentum_body: DVec3::new(10.0, 300.0, 5.0),
+                };
+                let net = DQuat::from_scaled_axis(DVec3::new(2.5, 0.0, 0.7) * (spin * t));
+                let at = |k: usize, t: f64| {
+                    let (dir, surface, offset, phase) = nodes[k];
+                    body.position + net * (dir * (surface + offset + 0.1 * (2.0 * t + phase).sin()))
+                };
+                let position: Vec<DVec3> = (0..n * n).map(|k| at(k, t)).collect();
+                let velocity: Vec<DVec3> = (0..n * n).map(|k| (at(k, t + 1e-6) - position[k]) * 1e6).collect();
+                let pose = TargetPose { shape: &shape, mass: &mass, fixed: false, body: &body };
+                let before = kept.candidates.clearance.iter().filter(|w| w.clear > 0.0).count();
+                pose.contacts(
+                    &law,
+                    &segments,
+                    &segment_nodes,
+                    &[],
+                    |i| position[i],
+                    |i| velocity[i],
+                    |_| 1.0,
+                    &mut kept,
+                );
+                let mut fresh = ContactSet::default();
+                pose.contacts(
+                    &law,
+                    &segments,
+                    &segment_nodes,
+                    &[],
+                    |i| position[i],
+                    |i| velocity[i],
+                    |_| 1.0,
+                    &mut fresh,
+                );
+                assert_eq!(kept, fresh, "{shape:?} spin {spin}: pass {step}");
+                contacts += kept.points.len();
+                tests += kept.candidates.segments.len();
+                skipped += before;
+            }
+            assert!(contacts > 100_000, "{shape:?}: {contacts} contacts");
+            assert!(contacts > 100_000, "{shape:?} spin {spin}: {contacts} contacts");
+            assert!(3 * skipped > tests, "{shape:?} spin {spin}: {skipped} of {tests} candidates with a clearance");
+        }
+    }
+
     /// The face-plane test only rejects what `box_deepest` finds outside: over
     /// 20,000 random segments about a box (ends up to 2.5 half extents out, some
     /// of zero length), every segment it rejects has phi >= 0; and it rejects most
@@ -931,7 +1145,7 @@ mod tests {
             let pa = point() * h * 2.5;
             let pb = if n % 10 == 0 { pa } else { point() * h * 2.5 };
             let (_, phi, _) = box_deepest(h, pa, pb - pa);
-            let reject = box_misses(h, pa, pb - pa);
+            let reject = box_clearance(h, pa, pb - pa) > 0.0;
             assert!(!reject || phi >= 0.0, "rejected a contact: {pa} {pb} phi {phi}");
             if phi >= 0.0 {
                 misses += 1;
