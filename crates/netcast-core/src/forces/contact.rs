@@ -398,6 +398,8 @@ struct Candidates {
     radius: f64,
     /// How many segments there were.
     count: usize,
+    /// The shape it was built for (the clearances hold for it alone).
+    shape: Option<Shape>,
     /// Each candidate's clearance at its last test (a box or a cylinder).
     clearance: Vec<Clearance>,
     /// The target's orientation at the last pass.
@@ -804,6 +806,7 @@ impl TargetPose<'_> {
         let shift = b.position - list.centre;
         let limit = 0.25 * margin * margin;
         let valid = list.radius == r
+            && list.shape == Some(*self.shape)
             && list.count == segments.len()
             && list.nodes.len() == segment_nodes.len()
             && segment_nodes
@@ -827,6 +830,7 @@ impl TargetPose<'_> {
             list.clearance.resize(list.segments.len(), Clearance::default());
             (list.orientation, list.turned) = (b.orientation, 0.0);
             (list.centre, list.radius, list.count) = (b.position, r, segments.len());
+            list.shape = Some(*self.shape);
         }
         let to_body: DQuat = b.orientation.inverse();
         let im_body = if self.fixed { 0.0 } else { 1.0 / self.mass.mass };
@@ -1128,6 +1132,30 @@ mod tests {
             assert!(contacts > 100_000, "{shape:?}: {contacts} contacts");
             assert!(contacts > 100_000, "{shape:?} spin {spin}: {contacts} contacts");
             assert!(3 * skipped > tests, "{shape:?} spin {spin}: {skipped} of {tests} candidates with a clearance");
+        }
+    }
+
+    /// A set's clearances hold for the shape they were found for alone: a segment
+    /// 0.1 m clear of a 1.6 x 2 x 1.2 m box lies inside a 2 x 1.6 x 1.2 m box of
+    /// the same bounding radius, and the same set, passed the second box at the
+    /// same state, finds its contact.
+    #[test]
+    fn clearances_are_dropped_for_another_shape() {
+        let law = ContactLaw { stiffness: 1000.0, damping_ratio: 0.5, friction: 0.3 };
+        let mass = MassProperties { mass: 400.0, inertia: DVec3::ONE };
+        let body = RigidBody {
+            position: DVec3::ZERO,
+            velocity: DVec3::ZERO,
+            orientation: DQuat::IDENTITY,
+            momentum_body: DVec3::ZERO,
+        };
+        let position = [DVec3::new(0.9, -0.5, 0.0), DVec3::new(0.9, 0.5, 0.0)];
+        let mut set = ContactSet::default();
+        for (h, touching) in [(DVec3::new(0.8, 1.0, 0.6), 0), (DVec3::new(1.0, 0.8, 0.6), 1)] {
+            let shape = Shape::Box { half_extents: h };
+            let pose = TargetPose { shape: &shape, mass: &mass, fixed: true, body: &body };
+            pose.contacts(&law, &[(0, 1)], &[0, 1], &[], |i| position[i], |_| DVec3::ZERO, |_| 1.0, &mut set);
+            assert_eq!(set.points.len(), touching, "{h}");
         }
     }
 
