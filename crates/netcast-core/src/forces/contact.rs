@@ -1038,6 +1038,16 @@ pub fn add_to_nodes(set: &ContactSet, mut add: impl FnMut(usize, DVec3)) {
 mod tests {
     use super::*;
 
+    /// A body at rest at the origin, in world axes.
+    fn body_at_rest() -> RigidBody {
+        RigidBody {
+            position: DVec3::ZERO,
+            velocity: DVec3::ZERO,
+            orientation: DQuat::IDENTITY,
+            momentum_body: DVec3::ZERO,
+        }
+    }
+
     /// The clearances leave the passes' result exactly that of testing every
     /// segment: a net of 14 x 14 nodes about a box and about a cylinder, breathing
     /// in and out across its surface, turning about another axis than the body
@@ -1103,27 +1113,11 @@ mod tests {
                 let velocity: Vec<DVec3> = (0..n * n).map(|k| (at(k, t + 1e-6) - position[k]) * 1e6).collect();
                 let pose = TargetPose { shape: &shape, mass: &mass, fixed: false, body: &body };
                 let before = kept.candidates.clearance.iter().filter(|w| w.clear > 0.0).count();
-                pose.contacts(
-                    &law,
-                    &segments,
-                    &segment_nodes,
-                    &[],
-                    |i| position[i],
-                    |i| velocity[i],
-                    |_| 1.0,
-                    &mut kept,
-                );
                 let mut fresh = ContactSet::default();
-                pose.contacts(
-                    &law,
-                    &segments,
-                    &segment_nodes,
-                    &[],
-                    |i| position[i],
-                    |i| velocity[i],
-                    |_| 1.0,
-                    &mut fresh,
-                );
+                for set in [&mut kept, &mut fresh] {
+                    let (x, v) = (|i| position[i], |i| velocity[i]);
+                    pose.contacts(&law, &segments, &segment_nodes, &[], x, v, |_| 1.0, set);
+                }
                 assert_eq!(kept, fresh, "{shape:?} spin {spin}: pass {step}");
                 contacts += kept.points.len();
                 tests += kept.candidates.segments.len();
@@ -1143,12 +1137,7 @@ mod tests {
     fn clearances_are_dropped_for_another_shape() {
         let law = ContactLaw { stiffness: 1000.0, damping_ratio: 0.5, friction: 0.3 };
         let mass = MassProperties { mass: 400.0, inertia: DVec3::ONE };
-        let body = RigidBody {
-            position: DVec3::ZERO,
-            velocity: DVec3::ZERO,
-            orientation: DQuat::IDENTITY,
-            momentum_body: DVec3::ZERO,
-        };
+        let body = body_at_rest();
         let position = [DVec3::new(0.9, -0.5, 0.0), DVec3::new(0.9, 0.5, 0.0)];
         let mut set = ContactSet::default();
         for (h, touching) in [(DVec3::new(0.8, 1.0, 0.6), 0), (DVec3::new(1.0, 0.8, 0.6), 1)] {
@@ -1236,12 +1225,7 @@ mod tests {
     fn deepest_point_of_a_segment_across_a_box() {
         let shape = Shape::Box { half_extents: DVec3::ONE };
         let mass = MassProperties { mass: 1.0, inertia: DVec3::ONE };
-        let body = RigidBody {
-            position: DVec3::ZERO,
-            velocity: DVec3::ZERO,
-            orientation: DQuat::IDENTITY,
-            momentum_body: DVec3::ZERO,
-        };
+        let body = body_at_rest();
         let t = TargetPose { shape: &shape, mass: &mass, fixed: true, body: &body };
         // A segment bent over the top face at z = 0.9, from x = -3 to x = 5.
         let (s, phi, n) = t.deepest(DVec3::new(-3.0, 0.0, 0.9), DVec3::new(5.0, 0.0, 0.9));
