@@ -323,10 +323,9 @@ pub struct ContactSet {
     /// The broad phase's memory for the next pass into this set (not part of the
     /// result: a clone starts without it, and equality ignores it).
     candidates: Candidates,
-    /// The candidate segments of a pass within the bounding sphere: their nodes,
-    /// and their point nearest the centre, `s` and its offset from the centre (m)
-    /// (scratch, not part of the result).
-    near: Vec<(u32, u32, f64, DVec3)>,
+    /// The segments of a pass that reach the contact law: their nodes and their
+    /// deepest point (scratch, not part of the result).
+    hits: Vec<(u32, u32, Found)>,
 }
 
 impl Clone for ContactSet {
@@ -423,6 +422,15 @@ struct Clearance {
     reach: f64,
     /// [`Candidates::turned`] then.
     turned: f64,
+}
+
+/// A segment's deepest point as the contact law takes it.
+#[derive(Clone, Copy, Debug)]
+enum Found {
+    /// A sphere's: `s` and the point's offset from the centre, m.
+    Sphere(f64, DVec3),
+    /// `s`, `phi` (m), the world normal and the depth's gradient length.
+    Solid(f64, f64, DVec3, f64),
 }
 
 /// What the narrow phase finds of a segment and a box or a cylinder.
@@ -835,9 +843,17 @@ impl TargetPose<'_> {
         let to_body: DQuat = b.orientation.inverse();
         let im_body = if self.fixed { 0.0 } else { 1.0 / self.mass.mass };
         let omega = if self.fixed { DVec3::ZERO } else { b.omega_world(self.mass) };
-        // The contact of a segment (or lone node, `a == bn`) at its deepest point
-        // `s`, with `phi` there, the world normal `n` and the depth's gradient length.
-        let mut add = |a: u32, bn: u32, xa: DVec3, xb: DVec3, (s, phi, n, gl): (f64, f64, DVec3, f64)| {
+        let radius = if let Shape::Sphere { radius } = *self.shape { radius } else { 0.0 };
+        // The contact of a segment (or lone node, `a == bn`) at its deepest point:
+        // `s`, `phi` there, the world normal `n` and the depth's gradient length.
+        let mut add = |a: u32, bn: u32, xa: DVec3, xb: DVec3, found: Found| {
+            let (s, phi, n, gl) = match found {
+                Found::Sphere(s, q) => {
+                    let l = q.length();
+                    (s, l - radius, if l > 0.0 { q * (1.0 / l) } else { DVec3::Z }, 1.0)
+                }
+                Found::Solid(s, phi, n, gl) => (s, phi, n, gl),
+            };
             if phi >= 0.0 {
                 return;
             }
@@ -869,33 +885,25 @@ impl TargetPose<'_> {
             out.elastic_energy += 0.5 * law.stiffness * depth * depth;
             out.points.push(ContactPoint { a, b: bn, s, depth, force: f });
         };
-        let deepest = |narrow: Narrow| match narrow {
-            Narrow::Deepest(s, phi, n, gl) => (s, phi, n, gl),
-            Narrow::Clear(_) => (0.0, f64::INFINITY, DVec3::ZERO, 1.0),
-        };
+        // The segments that reach the law, with their deepest point.
+        let mut hits = std::mem::take(&mut out.hits);
+        hits.clear();
         if let Shape::Sphere { radius } = *self.shape {
             // A sphere is the same in every orientation: it works in the world
             // frame, and the broad phase's distance test is its exact test, which
-            // finds the deepest point (s, its offset q from the centre).
-            let mut near = std::mem::take(&mut out.near);
-            near_segments(&list.segments, segments, &position, b.position, r, &mut near);
-            for &(a, bn, s, q) in &near {
-                let l = q.length();
-                let n = if l > 0.0 { q * (1.0 / l) } else { DVec3::Z };
-                add(a, bn, position(a as usize), position(bn as usize), (s, l - radius, n, 1.0));
-            }
-            out.near = near;
+            // finds the deepest point.
+            near_segments(&list.segments, segments, &position, b.position, radius, &mut hits);
         } else {
-            // The bound on the body's turning since the last pass.
+            // A box or a cylinder: the candidates whose clearance the ends may have
+            // used up, within the bounding sphere, through the narrow phase.
             let (q, q0) = (b.orientation, list.orientation);
             list.turned += 2.0 * (q - q0).length().min((q + q0).length());
             list.orientation = q;
             let c = b.position;
-            for (k, &j) in list.segments.iter().enumerate() {
+            for (w, &j) in list.clearance.iter_mut().zip(&list.segments) {
                 let (a, bn) = segments[j as usize];
                 let (xa, xb) = (position(a as usize), position(bn as usize));
                 let (oa, ob) = (xa - c, xb - c);
-                let w = &mut list.clearance[k];
                 if w.clear > 0.0 {
                     let budget = w.clear - (list.turned - w.turned) * w.reach;
                     let moved = (oa - w.offset_a).length_squared().max((ob - w.offset_b).length_squared());
@@ -917,25 +925,37 @@ impl TargetPose<'_> {
                     w.reach = oa.length().max(ob.length());
                     w.turned = list.turned;
                 }
-                add(a, bn, xa, xb, deepest(narrow));
+                if let Narrow::Deepest(s, phi, n, gl) = narrow {
+                    hits.push((a, bn, Found::Solid(s, phi, n, gl)));
+                }
             }
         }
-        // The lone nodes within the bounding sphere.
-        for &i in lone {
+        // Then the lone nodes within the bounding sphere, in one stream (one call
+        // of `add`, which the compiler then inlines).
+        let segment_hits =
+            hits.iter().map(|&(a, bn, found)| (a, bn, position(a as usize), position(bn as usize), found));
+        let lone_hits = lone.iter().filter_map(|&i| {
             let x = position(i as usize);
             let o = x - b.position;
             if o.length_squared() > r * r {
-                continue;
+                return None;
             }
             let found = if let Shape::Sphere { .. } = *self.shape {
                 let (s, phi, g) = self.deepest(o, o);
                 let gl = g.length();
-                (s, phi, g / gl, gl)
+                Found::Solid(s, phi, g / gl, gl)
             } else {
-                deepest(self.narrow(to_body, o, o, true))
+                match self.narrow(to_body, o, o, true) {
+                    Narrow::Deepest(s, phi, n, gl) => Found::Solid(s, phi, n, gl),
+                    Narrow::Clear(_) => return None,
+                }
             };
-            add(i, i, x, x, found);
+            Some((i, i, x, x, found))
+        });
+        for (a, bn, xa, xb, found) in segment_hits.chain(lone_hits) {
+            add(a, bn, xa, xb, found);
         }
+        out.hits = hits;
         out.candidates = list;
     }
 
@@ -999,24 +1019,23 @@ fn nearest_within(xa: DVec3, xb: DVec3, centre: DVec3, r: f64) -> Option<(f64, D
     (q.length_squared() < r * r).then_some((s, q))
 }
 
-/// The `candidates` (indices into `segments`) that come within `r` of `centre`,
-/// into `near` with their point nearest the centre ([`nearest_within`]). A loop of
-/// its own, apart from the contacts' arithmetic.
+/// The `candidates` (indices into `segments`) that come within `radius` of
+/// `centre`, a sphere's, into `hits` with their point nearest the centre
+/// ([`nearest_within`]). A loop of its own, apart from the contacts' arithmetic.
 #[inline(never)]
 fn near_segments(
     candidates: &[u32],
     segments: &[(u32, u32)],
     position: &impl Fn(usize) -> DVec3,
     centre: DVec3,
-    r: f64,
-    near: &mut Vec<(u32, u32, f64, DVec3)>,
+    radius: f64,
+    hits: &mut Vec<(u32, u32, Found)>,
 ) {
-    near.clear();
     for &j in candidates {
         let (a, bn) = segments[j as usize];
         let (xa, xb) = (position(a as usize), position(bn as usize));
-        if let Some((s, q)) = nearest_within(xa, xb, centre, r) {
-            near.push((a, bn, s, q));
+        if let Some((s, q)) = nearest_within(xa, xb, centre, radius) {
+            hits.push((a, bn, Found::Sphere(s, q)));
         }
     }
 }
