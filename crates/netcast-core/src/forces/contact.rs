@@ -429,7 +429,8 @@ struct Clearance {
 enum Found {
     /// A sphere's: `s` and the point's offset from the centre, m.
     Sphere(f64, DVec3),
-    /// `s`, `phi` (m), the world normal and the depth's gradient length.
+    /// `s`, `phi` (m), the world normal and the depth's gradient length (1 but on
+    /// a ridge).
     Solid(f64, f64, DVec3, f64),
 }
 
@@ -437,9 +438,8 @@ enum Found {
 enum Narrow {
     /// Clear of the target by at least this, m (a positive `phi` or a lower bound).
     Clear(f64),
-    /// The deepest point: `s`, `phi`, the world normal and the depth's gradient
-    /// length (1 but on a ridge).
-    Deepest(f64, f64, DVec3, f64),
+    /// The deepest point ([`Found::Solid`]).
+    Deepest(Found),
 }
 
 impl ContactSet {
@@ -917,7 +917,9 @@ impl TargetPose<'_> {
                 }
                 let narrow = self.narrow(to_body, oa, ob, a == bn);
                 w.clear = match narrow {
-                    Narrow::Clear(phi) | Narrow::Deepest(_, phi, _, _) if phi > 0.0 => phi - CLEARANCE_TOLERANCE,
+                    Narrow::Clear(phi) | Narrow::Deepest(Found::Solid(_, phi, _, _)) if phi > 0.0 => {
+                        phi - CLEARANCE_TOLERANCE
+                    }
                     _ => 0.0,
                 };
                 if w.clear > 0.0 {
@@ -925,8 +927,8 @@ impl TargetPose<'_> {
                     w.reach = oa.length().max(ob.length());
                     w.turned = list.turned;
                 }
-                if let Narrow::Deepest(s, phi, n, gl) = narrow {
-                    hits.push((a, bn, Found::Solid(s, phi, n, gl)));
+                if let Narrow::Deepest(found) = narrow {
+                    hits.push((a, bn, found));
                 }
             }
         }
@@ -946,7 +948,7 @@ impl TargetPose<'_> {
                 Found::Solid(s, phi, g / gl, gl)
             } else {
                 match self.narrow(to_body, o, o, true) {
-                    Narrow::Deepest(s, phi, n, gl) => Found::Solid(s, phi, n, gl),
+                    Narrow::Deepest(found) => found,
                     Narrow::Clear(_) => return None,
                 }
             };
@@ -984,7 +986,7 @@ impl TargetPose<'_> {
         }
         let (s, phi, g) = self.deepest(pa, pb);
         let gl = g.length();
-        Narrow::Deepest(s, phi, self.body.orientation * (g / gl), gl)
+        Narrow::Deepest(Found::Solid(s, phi, self.body.orientation * (g / gl), gl))
     }
 }
 
