@@ -555,13 +555,18 @@ fn box_deepest(h: DVec3, pa: DVec3, d: DVec3) -> (f64, f64, DVec3) {
         return (0.0, m0, normal(j0)); // a lone node
     }
     // The ends, then each crossing of a decreasing and an increasing face
-    // function: the lowest, with the pair that crosses there.
+    // function: the lowest, with the pair that crosses there (the first of
+    // equals). The computed f_j are monotone in s, as rounding is, and m is at
+    // least each of them: with an increasing face on top at 0,
+    // m(x) >= f_j(x) >= f_j(0) = m(0) for every x, and no crossing can be lower
+    // than the end; likewise with a decreasing face on top at 1 below m(0).
     let (mut s, mut v, mut pair) = (0.0, m0, None);
-    let m1 = m(1.0).0;
+    let (m1, j1) = m(1.0);
     if m1 < v {
         (s, v) = (1.0, m1);
     }
-    for k in (0..6).filter(|&k| e[k] < 0.0) {
+    let end = e[j0] > 0.0 || (e[j1] < 0.0 && m1 < m0);
+    for k in (0..6).filter(|&k| !end && e[k] < 0.0) {
         for l in (0..6).filter(|&l| e[l] > 0.0) {
             let x = (c[k] - c[l]) / (e[l] - e[k]);
             if x > 0.0 && x < 1.0 {
@@ -576,20 +581,22 @@ fn box_deepest(h: DVec3, pa: DVec3, d: DVec3) -> (f64, f64, DVec3) {
         return (s, v, normal(m(s).1)); // no point inside
     }
     // A flat minimum: the interval where every face function is at most v, when a
-    // face parallel to the segment is the top one in its middle.
-    let (mut lo, mut hi) = (0.0f64, 1.0f64);
-    for j in 0..6 {
-        if e[j] > 0.0 {
-            hi = hi.min((v - c[j]) / e[j]);
-        } else if e[j] < 0.0 {
-            lo = lo.max((v - c[j]) / e[j]);
+    // face parallel to the segment (so some d_i = 0) is the top one in its middle.
+    if e.contains(&0.0) {
+        let (mut lo, mut hi) = (0.0f64, 1.0f64);
+        for j in 0..6 {
+            if e[j] > 0.0 {
+                hi = hi.min((v - c[j]) / e[j]);
+            } else if e[j] < 0.0 {
+                lo = lo.max((v - c[j]) / e[j]);
+            }
         }
-    }
-    if hi > lo {
-        let mid = 0.5 * (lo + hi);
-        let (vm, km) = m(mid);
-        if e[km] == 0.0 {
-            return (mid, vm, normal(km));
+        if hi > lo {
+            let mid = 0.5 * (lo + hi);
+            let (vm, km) = m(mid);
+            if e[km] == 0.0 {
+                return (mid, vm, normal(km));
+            }
         }
     }
     let Some((down, up)) = pair else {
