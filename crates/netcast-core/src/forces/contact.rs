@@ -527,6 +527,13 @@ pub struct TargetPose<'a> {
 /// (`g . d = 0`, the stationarity of the minimum). When `m >= 0` along the whole
 /// segment it misses the box's interior, and `phi = v >= 0` says so.
 fn box_deepest(h: DVec3, pa: DVec3, d: DVec3) -> (f64, f64, DVec3) {
+    box_deepest_with(h, pa, d, true)
+}
+
+/// [`box_deepest`], with its two shortcuts (`shortcuts`) or without them (every
+/// candidate tried, and the flat minimum sought every time): the same bits.
+#[inline(always)]
+fn box_deepest_with(h: DVec3, pa: DVec3, d: DVec3, shortcuts: bool) -> (f64, f64, DVec3) {
     let (mut c, mut e) = ([0.0f64; 6], [0.0f64; 6]);
     for i in 0..3 {
         c[2 * i] = pa[i] - h[i];
@@ -557,15 +564,15 @@ fn box_deepest(h: DVec3, pa: DVec3, d: DVec3) -> (f64, f64, DVec3) {
     // The ends, then each crossing of a decreasing and an increasing face
     // function: the lowest, with the pair that crosses there (the first of
     // equals). The computed f_j are monotone in s, as rounding is, and m is at
-    // least each of them: with an increasing face on top at 0,
-    // m(x) >= f_j(x) >= f_j(0) = m(0) for every x, and no crossing can be lower
-    // than the end; likewise with a decreasing face on top at 1 below m(0).
+    // least each of them: with a face not decreasing on top at 0,
+    // m(x) >= f_j(x) >= f_j(0) = m(0) for every x, so no crossing is lower than
+    // that end; likewise with a face not increasing on top at 1.
     let (mut s, mut v, mut pair) = (0.0, m0, None);
     let (m1, j1) = m(1.0);
     if m1 < v {
         (s, v) = (1.0, m1);
     }
-    let end = e[j0] > 0.0 || (e[j1] < 0.0 && m1 < m0);
+    let end = shortcuts && (e[j0] >= 0.0 || e[j1] <= 0.0);
     for k in (0..6).filter(|&k| !end && e[k] < 0.0) {
         for l in (0..6).filter(|&l| e[l] > 0.0) {
             let x = (c[k] - c[l]) / (e[l] - e[k]);
@@ -582,7 +589,7 @@ fn box_deepest(h: DVec3, pa: DVec3, d: DVec3) -> (f64, f64, DVec3) {
     }
     // A flat minimum: the interval where every face function is at most v, when a
     // face parallel to the segment (so some d_i = 0) is the top one in its middle.
-    if e.contains(&0.0) {
+    if !shortcuts || e.contains(&0.0) {
         let (mut lo, mut hi) = (0.0f64, 1.0f64);
         for j in 0..6 {
             if e[j] > 0.0 {
@@ -1362,6 +1369,37 @@ mod tests {
             3 => (u * around, DVec3::new(w.x, w.y, u.z) * around),
             _ => (u * around, DVec3::new(u.x, u.y, w.z) * around),
         }
+    }
+
+    /// The shortcuts of `box_deepest` (an end provably lowest; no flat minimum
+    /// without a zero d_i) return the bits of trying everything: 200,000 segments
+    /// across boxes, among them segments with one end or both inside, segments
+    /// parallel to a face or to an axis, and lone nodes. The test can fail: each
+    /// shortcut taken without its condition changes results here.
+    #[test]
+    fn box_shortcuts_return_the_bits_of_trying_everything() {
+        let mut rng = crate::rng::Rng::new(17);
+        let (mut ends, mut flats) = (0, 0);
+        for round in 0..200_000 {
+            let mut u = || DVec3::new(rng.uniform_in(-1.0, 1.0), rng.uniform_in(-1.0, 1.0), rng.uniform_in(-1.0, 1.0));
+            let h = (u().abs() * 1.8 + DVec3::splat(0.2)).max(DVec3::splat(0.2));
+            let (a, b) = (u(), u());
+            let (mut pa, mut pb) = box_segment(h, (round % 4) as u8, a, b);
+            match round % 9 {
+                4 => pb.x = pa.x,
+                5 => (pb.x, pb.y) = (pa.x, pa.y),
+                6 => pb = pa,
+                _ => {}
+            }
+            let d = pb - pa;
+            let fast = box_deepest_with(h, pa, d, true);
+            let full = box_deepest_with(h, pa, d, false);
+            let bits = |(s, phi, g): (f64, f64, DVec3)| (s.to_bits(), phi.to_bits(), g.to_array().map(f64::to_bits));
+            assert_eq!(bits(fast), bits(full), "h {h}, pa {pa}, d {d}");
+            ends += (fast.1 < 0.0 && (fast.0 == 0.0 || fast.0 == 1.0)) as usize;
+            flats += (fast.1 < 0.0 && d.to_array().contains(&0.0) && fast.2.length() == 1.0 && fast.0 > 0.0 && fast.0 < 1.0) as usize;
+        }
+        assert!(ends > 10_000 && flats > 1_000, "{ends} deepest at an end, {flats} flat");
     }
 
     proptest! {
