@@ -519,7 +519,8 @@ pub struct TargetPose<'a> {
 /// largest of six affine functions of `s`, the face planes' signed distances
 /// `f_j(s) = c_j + e_j s` (`c_j = sigma pa_i - h_i`, `e_j = sigma d_i`). That
 /// minimum `v` lies at an end or where a decreasing `f_j` meets an increasing one
-/// (at most 9 such points); all of them are tried. The points where every `f_j`
+/// (at most 9 such points); all of them are tried, unless an end is provably the
+/// lowest (see the code: the computed `f_j` are monotone in `s`). The points where every `f_j`
 /// is at most `v` form an interval (a single point unless the segment runs
 /// parallel to the deepest face), and `s` is its middle. At an end, or on a face,
 /// `g` is that face's normal; where a decreasing and an increasing face meet, `g`
@@ -1384,7 +1385,7 @@ mod tests {
             let mut u = || DVec3::new(rng.uniform_in(-1.0, 1.0), rng.uniform_in(-1.0, 1.0), rng.uniform_in(-1.0, 1.0));
             let h = (u().abs() * 1.8 + DVec3::splat(0.2)).max(DVec3::splat(0.2));
             let (a, b) = (u(), u());
-            let (mut pa, mut pb) = box_segment(h, (round % 4) as u8, a, b);
+            let (pa, mut pb) = box_segment(h, (round % 4) as u8, a, b);
             match round % 9 {
                 4 => pb.x = pa.x,
                 5 => (pb.x, pb.y) = (pa.x, pa.y),
@@ -1397,7 +1398,9 @@ mod tests {
             let bits = |(s, phi, g): (f64, f64, DVec3)| (s.to_bits(), phi.to_bits(), g.to_array().map(f64::to_bits));
             assert_eq!(bits(fast), bits(full), "h {h}, pa {pa}, d {d}");
             ends += (fast.1 < 0.0 && (fast.0 == 0.0 || fast.0 == 1.0)) as usize;
-            flats += (fast.1 < 0.0 && d.to_array().contains(&0.0) && fast.2.length() == 1.0 && fast.0 > 0.0 && fast.0 < 1.0) as usize;
+            flats +=
+                (fast.1 < 0.0 && d.to_array().contains(&0.0) && fast.2.length() == 1.0 && fast.0 > 0.0 && fast.0 < 1.0)
+                    as usize;
         }
         assert!(ends > 10_000 && flats > 1_000, "{ends} deepest at an end, {flats} flat");
     }
