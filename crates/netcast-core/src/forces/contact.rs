@@ -520,9 +520,9 @@ pub struct TargetPose<'a> {
 /// `f_j(s) = c_j + e_j s` (`c_j = sigma pa_i - h_i`, `e_j = sigma d_i`). That
 /// minimum `v` lies at an end or where a decreasing `f_j` meets an increasing one
 /// (at most 9 such points); all of them are tried, unless an end is provably the
-/// lowest (see the code: the computed `f_j` are monotone in `s`). The points where every `f_j`
-/// is at most `v` form an interval (a single point unless the segment runs
-/// parallel to the deepest face), and `s` is its middle. At an end, or on a face,
+/// lowest (the computed `f_j` are monotone in `s`: see the code). The points
+/// where every `f_j` is at most `v` form an interval (a single point unless the
+/// segment runs parallel to the deepest face), and `s` is its middle. At an end, or on a face,
 /// `g` is that face's normal; where a decreasing and an increasing face meet, `g`
 /// is the combination of their normals that is normal to the segment
 /// (`g . d = 0`, the stationarity of the minimum). When `m >= 0` along the whole
@@ -1383,7 +1383,7 @@ mod tests {
         let (mut ends, mut flats) = (0, 0);
         for round in 0..200_000 {
             let mut u = || DVec3::new(rng.uniform_in(-1.0, 1.0), rng.uniform_in(-1.0, 1.0), rng.uniform_in(-1.0, 1.0));
-            let h = (u().abs() * 1.8 + DVec3::splat(0.2)).max(DVec3::splat(0.2));
+            let h = u().abs() * 1.8 + DVec3::splat(0.2);
             let (a, b) = (u(), u());
             let (pa, mut pb) = box_segment(h, (round % 4) as u8, a, b);
             match round % 9 {
