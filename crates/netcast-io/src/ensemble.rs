@@ -14,7 +14,7 @@
 
 use crate::error::{Error, Result};
 use netcast_core::batch::{self, Lanes};
-use netcast_core::scenario::DispersionConfig;
+use netcast_core::scenario::{DispersionConfig, TargetShape};
 use netcast_core::{Scenario, SimError, Simulation, Summary};
 use serde::Serialize;
 use serde_json::Value;
@@ -62,7 +62,8 @@ pub struct Flight {
     pub status: Status,
     /// The error, when it did not end well.
     pub error: Option<String>,
-    /// Its value of each of [`metric_names`] (empty unless it ended well).
+    /// Its value of each of its ensemble's [`Ensemble::metric_names`] (empty unless
+    /// it ended well).
     pub metrics: Vec<f64>,
     /// Spread area against time, (t s, A m^2), one pair per output row.
     pub area: Vec<(f64, f64)>,
@@ -99,7 +100,6 @@ pub fn fly(
         .iter()
         .map(|(name, s)| Ensemble { name: name.clone(), seed, scenario: s.clone(), flights: Vec::new() })
         .collect();
-    let names = metric_names();
     for chunk in jobs.chunks(CHUNK) {
         let drawn: Vec<Scenario> = chunk.iter().map(|&(c, k)| cases[c].1.draw(seed, k)).collect();
         if stop.requested().is_some() {
@@ -107,7 +107,7 @@ pub fn fly(
         }
         let results = batch::fly_with(&drawn, lanes, on_done, stop);
         for ((&(c, k), s), r) in chunk.iter().zip(&drawn).zip(results) {
-            out[c].flights.push(flight(k, s, r, names));
+            out[c].flights.push(flight(k, s, r, metric_names(&cases[c].1)));
         }
     }
     out
@@ -143,7 +143,8 @@ fn flight(
     }
 }
 
-/// The value at a dotted path of a serialised summary (NaN where there is none).
+/// The value at a dotted path of a serialised summary, a yes or no as 1 or 0 (NaN
+/// where there is none: a `null`, say a first contact that never came).
 fn metric(summary: &Value, name: &str) -> f64 {
     name.split('.')
         .try_fold(summary, |v, k| match v {
@@ -151,14 +152,15 @@ fn metric(summary: &Value, name: &str) -> f64 {
             Value::Array(a) => a.get(k.parse::<usize>().ok()?),
             _ => None,
         })
-        .and_then(Value::as_f64)
+        .and_then(|v| v.as_f64().or_else(|| v.as_bool().map(|b| if b { 1.0 } else { 0.0 })))
         .unwrap_or(f64::NAN)
 }
 
 /// Every numeric field of a summary, dotted (`energy.closure_rel`,
 /// `max_tension_n.diagonal`, `final_com.position.2`), in the summary's JSON order
-/// (alphabetical). Lists of varying length (`spells`) and text (`integrator`) are
-/// left out.
+/// (alphabetical), a yes or no (`capture.captured`) counted as 1 or 0 and a value
+/// that may be absent (`capture.first_contact_s`, `null` in a miss) as NaN where it
+/// is. Lists of varying length (`spells`) and text (`integrator`) are left out.
 pub fn numeric_fields(summary: &Summary) -> Vec<String> {
     fn walk(prefix: &str, v: &Value, out: &mut Vec<String>) {
         let join = |k: &str| if prefix.is_empty() { k.to_string() } else { format!("{prefix}.{k}") };
@@ -167,7 +169,7 @@ pub fn numeric_fields(summary: &Summary) -> Vec<String> {
             Value::Array(a) if a.iter().all(Value::is_number) => {
                 (0..a.len()).for_each(|i| out.push(join(&i.to_string())));
             }
-            Value::Number(_) => out.push(prefix.to_string()),
+            Value::Number(_) | Value::Bool(_) | Value::Null => out.push(prefix.to_string()),
             _ => {}
         }
     }
@@ -176,15 +178,24 @@ pub fn numeric_fields(summary: &Summary) -> Vec<String> {
     out
 }
 
-/// The metrics of an ensemble: [`numeric_fields`] of the summary, the same for every
-/// flight (read once from a tiny flight).
-pub fn metric_names() -> &'static [String] {
-    static NAMES: OnceLock<Vec<String>> = OnceLock::new();
-    NAMES.get_or_init(|| {
+/// The metrics of an ensemble of `scenario`: [`numeric_fields`] of the summary, the
+/// same for every flight (read once from a tiny flight). With a target they take
+/// the capture's and the target's too (`capture.captured`, whose mean is the
+/// capture rate, `capture.quality`, `target.final_position.0`, ...), read from a
+/// tiny flight with a target far away.
+pub fn metric_names(scenario: &Scenario) -> &'static [String] {
+    static PLAIN: OnceLock<Vec<String>> = OnceLock::new();
+    static WITH_TARGET: OnceLock<Vec<String>> = OnceLock::new();
+    let target = scenario.target.shape != TargetShape::None;
+    (if target { &WITH_TARGET } else { &PLAIN }).get_or_init(|| {
         let mut s = Scenario::default();
         s.net.nodes_per_edge = 2;
         s.tether.length = s.tether.segment_length;
         s.duration = 1e-5;
+        if target {
+            s.target.shape = TargetShape::Sphere;
+            s.target.position = [0.0, 0.0, 1e3];
+        }
         let out = Simulation::new(&s).and_then(Simulation::run).expect("a tiny flight always works");
         numeric_fields(&out.summary)
     })
@@ -306,20 +317,25 @@ impl Ensemble {
         self.flights.iter().filter(|f| f.status != Status::Ok).count()
     }
 
-    /// The values of metric `m` (an index into [`metric_names`]) over the flights
-    /// that ended well, in flight order.
+    /// Its metrics' names: [`metric_names`] of its scenario.
+    pub fn metric_names(&self) -> &'static [String] {
+        metric_names(&self.scenario)
+    }
+
+    /// The values of metric `m` (an index into [`Ensemble::metric_names`]) over the
+    /// flights that ended well, in flight order.
     pub fn values(&self, m: usize) -> Vec<f64> {
         self.flights.iter().filter(|f| f.status == Status::Ok).map(|f| f.metrics[m]).collect()
     }
 
     /// The values of a metric by name (empty for an unknown name).
     pub fn values_of(&self, name: &str) -> Vec<f64> {
-        metric_names().iter().position(|n| n == name).map_or_else(Vec::new, |m| self.values(m))
+        self.metric_names().iter().position(|n| n == name).map_or_else(Vec::new, |m| self.values(m))
     }
 
     /// The statistics of every metric, by name.
     pub fn stats(&self) -> BTreeMap<String, Stats> {
-        metric_names().iter().enumerate().map(|(m, name)| (name.clone(), Stats::of(&self.values(m)))).collect()
+        self.metric_names().iter().enumerate().map(|(m, name)| (name.clone(), Stats::of(&self.values(m)))).collect()
     }
 
     /// The statistics of one metric.
@@ -345,12 +361,13 @@ impl Ensemble {
 /// The per-draw difference `case - reference` of one metric: flight k of `case`
 /// minus flight k of `reference`, over the draws where both ended well.
 pub fn paired(case: &Ensemble, reference: &Ensemble, name: &str) -> Vec<f64> {
-    let Some(m) = metric_names().iter().position(|n| n == name) else { return Vec::new() };
+    let at = |e: &Ensemble| e.metric_names().iter().position(|n| n == name);
+    let (Some(m), Some(r)) = (at(case), at(reference)) else { return Vec::new() };
     case.flights
         .iter()
         .zip(&reference.flights)
         .filter(|(a, b)| a.status == Status::Ok && b.status == Status::Ok)
-        .map(|(a, b)| a.metrics[m] - b.metrics[m])
+        .map(|(a, b)| a.metrics[m] - b.metrics[r])
         .collect()
 }
 
@@ -454,7 +471,7 @@ pub fn flights_columns(e: &Ensemble) -> Vec<String> {
     let mut head = vec!["flight".to_string()];
     head.extend(e.scenario.launch_inputs().into_iter().map(|(k, _)| k));
     head.push("status".into());
-    head.extend(metric_names().iter().cloned());
+    head.extend(e.metric_names().iter().cloned());
     head.push("error".into());
     head
 }
@@ -482,7 +499,7 @@ pub fn flights_rows(e: &Ensemble) -> Vec<Vec<String>> {
         if f.status == Status::Ok {
             row.extend(f.metrics.iter().map(|v| v.to_string()));
         } else {
-            row.extend(metric_names().iter().map(|_| String::new()));
+            row.extend(e.metric_names().iter().map(|_| String::new()));
         }
         row.push(f.error.as_deref().unwrap_or("").replace(['\n', '\r'], " "));
         rows.push(row);
@@ -534,7 +551,7 @@ pub fn write_comparison_json(path: &Path, ensembles: &[Ensemble], reference: &En
             .iter()
             .filter(|e| e.name != reference.name)
             .map(|e| {
-                let d = metric_names().iter().map(|m| (m.clone(), Difference::of(e, reference, m))).collect();
+                let d = e.metric_names().iter().map(|m| (m.clone(), Difference::of(e, reference, m))).collect();
                 (e.name.clone(), d)
             })
             .collect(),
@@ -591,9 +608,47 @@ mod tests {
         assert!(Stats::of(&[]).mean.is_nan());
     }
 
+    /// An ensemble of a capture scenario carries the capture's metrics, a yes or no
+    /// as 1 or 0 (the mean of `capture.captured` is the capture rate) and the first
+    /// contact as NaN in a miss; one without a target keeps its columns as they
+    /// were (no capture key).
+    #[test]
+    fn capture_metrics_are_in_an_ensemble_of_a_capture() {
+        let plain = metric_names(&Scenario::default());
+        assert!(!plain.iter().any(|n| n.starts_with("capture") || n.starts_with("target")), "{plain:?}");
+        let mut s = Scenario::default();
+        s.target.shape = TargetShape::Sphere;
+        let names = metric_names(&s);
+        for want in [
+            "capture.captured",
+            "capture.enclosed",
+            "capture.quality",
+            "capture.first_contact_s",
+            "target.final_position.2",
+        ] {
+            assert!(names.iter().any(|n| n == want), "{want} missing from {names:?}");
+        }
+        assert!(plain.iter().all(|n| names.contains(n)), "{names:?}");
+        // Two flights of the sphere's catch, to 1.2 s (the first contact at 0.92 s).
+        s.duration = 1.2;
+        let lanes = netcast_core::batch::Lanes::default();
+        let e = fly(&[("catch".into(), s)], 2, 7, lanes, &|| {}, &netcast_core::stop::Token::default()).remove(0);
+        let (captured, first) = (e.values_of("capture.captured"), e.values_of("capture.first_contact_s"));
+        assert_eq!(captured.len(), 2);
+        assert!(captured.iter().all(|&c| c == 0.0 || c == 1.0), "{captured:?}");
+        assert!(first.iter().all(|&t| t > 0.85 && t < 1.0), "{first:?}");
+        assert_eq!(e.stats_of("capture.first_contact_s").n, 2);
+        assert_eq!(flights_columns(&e).len(), flights_rows(&e)[0].len());
+        let summary = serde_json::json!({"capture": {"captured": true, "enclosed": false, "first_contact_s": null, "quality": 0.5}});
+        assert_eq!(metric(&summary, "capture.captured"), 1.0);
+        assert_eq!(metric(&summary, "capture.enclosed"), 0.0);
+        assert!(metric(&summary, "capture.first_contact_s").is_nan());
+        assert_eq!(metric(&summary, "capture.quality"), 0.5);
+    }
+
     #[test]
     fn metric_names_are_flat_numbers() {
-        let names = metric_names();
+        let names = metric_names(&Scenario::default());
         for want in
             ["effective_time_s", "peak_area_m2", "energy.closure_rel", "max_tension_n.diagonal", "final_com.position.2"]
         {

@@ -2,7 +2,7 @@
 //! that holds the whole result: the table and every figure.
 
 use crate::case::CaseResult;
-use crate::ensemble::{describe, metric_names, Difference, Ensemble, Stats};
+use crate::ensemble::{describe, Difference, Ensemble, Stats};
 use crate::error::{Error, Result};
 use crate::figures::{ENSEMBLE_FIGURES, FIGURES};
 use std::fmt::Write;
@@ -188,7 +188,7 @@ pub fn write_ensemble(dir: &Path, title: &str, e: &Ensemble) -> Result<()> {
         "\nMean ± half-width of the 95 % confidence interval of the mean, over the flights that ended well. \
          Files: `ensemble.json` (every statistic of every metric), `flights.csv` (one row per flight); \
          `docs/ensembles.md` describes them.\n\n## Every metric ({} metrics)\n",
-        metric_names().len()
+        e.metric_names().len()
     );
     s.push_str(&metrics_table(e));
     s.push_str("\n## Figures\n");
