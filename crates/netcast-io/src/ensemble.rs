@@ -143,9 +143,18 @@ fn flight(
     }
 }
 
-/// The value at a dotted path of a serialised summary, a yes or no as 1 or 0 (NaN
-/// where there is none: a `null`, say a first contact that never came).
-fn metric(summary: &Value, name: &str) -> f64 {
+/// The value at a dotted path of a serialised summary (`energy.closure_rel`,
+/// `final_com.position.2`), a yes or no as 1 or 0; none where the path names no
+/// number (a table, a text, a `null`: say a first contact that never came).
+///
+/// ```
+/// use netcast_io::ensemble::value_at;
+/// let s = serde_json::json!({"capture": {"captured": true, "first_contact_s": null}, "p": [1.5]});
+/// assert_eq!(value_at(&s, "capture.captured"), Some(1.0));
+/// assert_eq!(value_at(&s, "capture.first_contact_s"), None);
+/// assert_eq!(value_at(&s, "p.0"), Some(1.5));
+/// ```
+pub fn value_at(summary: &Value, name: &str) -> Option<f64> {
     name.split('.')
         .try_fold(summary, |v, k| match v {
             Value::Object(m) => m.get(k),
@@ -153,7 +162,11 @@ fn metric(summary: &Value, name: &str) -> f64 {
             _ => None,
         })
         .and_then(|v| v.as_f64().or_else(|| v.as_bool().map(|b| if b { 1.0 } else { 0.0 })))
-        .unwrap_or(f64::NAN)
+}
+
+/// [`value_at`], NaN where there is none.
+fn metric(summary: &Value, name: &str) -> f64 {
+    value_at(summary, name).unwrap_or(f64::NAN)
 }
 
 /// Every numeric field of a summary, dotted (`energy.closure_rel`,
@@ -178,15 +191,12 @@ pub fn numeric_fields(summary: &Summary) -> Vec<String> {
     out
 }
 
-/// The metrics of an ensemble of `scenario`: [`numeric_fields`] of the summary, the
-/// same for every flight (read once from a tiny flight). With a target they take
-/// the capture's and the target's too (`capture.captured`, whose mean is the
-/// capture rate, `capture.quality`, `target.final_position.0`, ...), read from a
-/// tiny flight with a target far away.
-pub fn metric_names(scenario: &Scenario) -> &'static [String] {
-    static PLAIN: OnceLock<Vec<String>> = OnceLock::new();
-    static WITH_TARGET: OnceLock<Vec<String>> = OnceLock::new();
-    let target = scenario.target.shape != TargetShape::None;
+/// The summary of a tiny flight (a 2 x 2 net, for 1e-5 s), with a target far away
+/// when `target`: it has the fields of every run's summary of that kind, so metric
+/// names are read from it (here and in a study's plan).
+pub fn template_summary(target: bool) -> &'static Summary {
+    static PLAIN: OnceLock<Summary> = OnceLock::new();
+    static WITH_TARGET: OnceLock<Summary> = OnceLock::new();
     (if target { &WITH_TARGET } else { &PLAIN }).get_or_init(|| {
         let mut s = Scenario::default();
         s.net.nodes_per_edge = 2;
@@ -196,9 +206,19 @@ pub fn metric_names(scenario: &Scenario) -> &'static [String] {
             s.target.shape = TargetShape::Sphere;
             s.target.position = [0.0, 0.0, 1e3];
         }
-        let out = Simulation::new(&s).and_then(Simulation::run).expect("a tiny flight always works");
-        numeric_fields(&out.summary)
+        Simulation::new(&s).and_then(Simulation::run).expect("a tiny flight always works").summary
     })
+}
+
+/// The metrics of an ensemble of `scenario`: [`numeric_fields`] of its
+/// [`template_summary`], the same for every flight. With a target they take the
+/// capture's and the target's too (`capture.captured`, whose mean is the capture
+/// rate, `capture.quality`, `target.final_position.0`, ...).
+pub fn metric_names(scenario: &Scenario) -> &'static [String] {
+    static PLAIN: OnceLock<Vec<String>> = OnceLock::new();
+    static WITH_TARGET: OnceLock<Vec<String>> = OnceLock::new();
+    let target = scenario.target.shape != TargetShape::None;
+    (if target { &WITH_TARGET } else { &PLAIN }).get_or_init(|| numeric_fields(template_summary(target)))
 }
 
 /// The statistics of one metric over the flights that ended well.

@@ -5,7 +5,6 @@
 //! one of the derived metrics:
 //! - `max_tension_n`: the largest tension of the flight in any thread class, N.
 
-use netcast_core::{Scenario, Simulation};
 use serde_json::Value;
 use std::sync::OnceLock;
 
@@ -32,39 +31,21 @@ pub const DERIVED: &[(&str, &str)] = &[("max_tension_n", "largest tension of the
 /// assert_eq!(netcast_study::metrics::value(&s, "max_tension_n.mesh"), Some(3.0));
 /// ```
 pub fn value(summary: &Value, name: &str) -> Option<f64> {
-    let mut v = summary;
-    for k in name.split('.') {
-        v = match v {
-            Value::Object(m) => m.get(k)?,
-            Value::Array(a) => a.get(k.parse::<usize>().ok()?)?,
-            _ => return None,
-        };
-    }
-    match v {
-        Value::Number(n) => n.as_f64(),
-        Value::Bool(b) => Some(if *b { 1.0 } else { 0.0 }),
+    match summary.get(name) {
         // A table of numbers (the tension classes): its largest value.
-        Value::Object(m) if DERIVED.iter().any(|(d, _)| *d == name) => {
+        Some(Value::Object(m)) if DERIVED.iter().any(|(d, _)| *d == name) => {
             m.values().filter_map(|x| x.as_f64()).fold(None, |acc: Option<f64>, x| Some(acc.map_or(x, |a| a.max(x))))
         }
-        _ => None,
+        _ => netcast_io::ensemble::value_at(summary, name),
     }
 }
 
-/// The summary of a tiny run, to check metric names against.
+/// The summary of a tiny run, to check metric names against: with a target far
+/// away, so that the capture keys are in it too
+/// ([`netcast_io::ensemble::template_summary`]).
 fn template() -> &'static Value {
     static T: OnceLock<Value> = OnceLock::new();
-    T.get_or_init(|| {
-        let mut s = Scenario::default();
-        s.net.nodes_per_edge = 2;
-        s.tether.length = s.tether.segment_length;
-        s.duration = 1e-5;
-        // A target far away, so that the capture keys are in the template too.
-        s.target.shape = netcast_core::scenario::TargetShape::Sphere;
-        s.target.position = [0.0, 0.0, 1e3];
-        let out = Simulation::new(&s).and_then(|sim| sim.run()).expect("a tiny run always works");
-        serde_json::to_value(&out.summary).expect("a summary serialises")
-    })
+    T.get_or_init(|| serde_json::to_value(netcast_io::ensemble::template_summary(true)).expect("a summary serialises"))
 }
 
 /// Checks that a metric names a number in every run's summary.
