@@ -191,13 +191,12 @@ pub fn numeric_fields(summary: &Summary) -> Vec<String> {
     out
 }
 
-/// The summary of a tiny flight (a 2 x 2 net, for 1e-5 s), with a target far away
-/// when `target`: it has the fields of every run's summary of that kind, so metric
-/// names are read from it (here and in a study's plan).
-pub fn template_summary(target: bool) -> &'static Summary {
-    static PLAIN: OnceLock<Summary> = OnceLock::new();
-    static WITH_TARGET: OnceLock<Summary> = OnceLock::new();
-    (if target { &WITH_TARGET } else { &PLAIN }).get_or_init(|| {
+/// The tiny flight (a 2 x 2 net, for 1e-5 s) that metric names are read from, with
+/// a target far away when `target`: its summary, which has the fields of every
+/// run's summary of that kind, and their [`numeric_fields`]. Flown once a kind.
+fn template(target: bool) -> &'static (Summary, Vec<String>) {
+    static TEMPLATES: [OnceLock<(Summary, Vec<String>)>; 2] = [OnceLock::new(), OnceLock::new()];
+    TEMPLATES[target as usize].get_or_init(|| {
         let mut s = Scenario::default();
         s.net.nodes_per_edge = 2;
         s.tether.length = s.tether.segment_length;
@@ -206,19 +205,24 @@ pub fn template_summary(target: bool) -> &'static Summary {
             s.target.shape = TargetShape::Sphere;
             s.target.position = [0.0, 0.0, 1e3];
         }
-        Simulation::new(&s).and_then(Simulation::run).expect("a tiny flight always works").summary
+        let summary = Simulation::new(&s).and_then(Simulation::run).expect("a tiny flight always works").summary;
+        let names = numeric_fields(&summary);
+        (summary, names)
     })
 }
 
-/// The metrics of an ensemble of `scenario`: [`numeric_fields`] of its
-/// [`template_summary`], the same for every flight. With a target they take the
+/// The summary of the tiny flight of [`metric_names`], with a target when `target`
+/// (a study's plan checks its metric names against it).
+pub fn template_summary(target: bool) -> &'static Summary {
+    &template(target).0
+}
+
+/// The metrics of an ensemble of `scenario`: the [`numeric_fields`] of a tiny
+/// flight's summary, the same for every flight. With a target they take the
 /// capture's and the target's too (`capture.captured`, whose mean is the capture
 /// rate, `capture.quality`, `target.final_position.0`, ...).
 pub fn metric_names(scenario: &Scenario) -> &'static [String] {
-    static PLAIN: OnceLock<Vec<String>> = OnceLock::new();
-    static WITH_TARGET: OnceLock<Vec<String>> = OnceLock::new();
-    let target = scenario.target.shape != TargetShape::None;
-    (if target { &WITH_TARGET } else { &PLAIN }).get_or_init(|| numeric_fields(template_summary(target)))
+    &template(scenario.target.shape != TargetShape::None).1
 }
 
 /// The statistics of one metric over the flights that ended well.
