@@ -34,7 +34,7 @@ fn force_and_step(c: &mut Criterion) {
         let mut out = Evaluation::new(&model);
         group.throughput(Throughput::Elements(model.links.len() as u64));
         group.bench_with_input(BenchmarkId::from_parameter(n), &n, |b, _| {
-            let forces = ForceModel { model: &model, lanes: &lanes, environment: &Vacuum };
+            let forces = ForceModel { model: &model, lanes: &lanes, environment: &Vacuum, contact_weight: 1.0 };
             b.iter(|| forces.evaluate(&state, 0.0, &state.position, &state.velocity, &mut out))
         });
     }

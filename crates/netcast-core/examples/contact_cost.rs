@@ -7,7 +7,8 @@
 //! evaluation) at the same state. With `--whole-flight` it measures every 0.1 s
 //! from 0.1 s to 4.9 s instead, and ends with the whole flight's share (the sum of
 //! the passes over the sum of the steps, the samples equally spaced in time) and
-//! the largest.
+//! the largest. With `contact.interval` = m the contact's cost per step is a
+//! pass over m.
 //!
 //! A scenario file given as an argument (`*.toml`) is flown instead.
 //!
@@ -30,7 +31,7 @@ fn main() {
     let s: Scenario = toml::from_str(&std::fs::read_to_string(&path).unwrap()).unwrap();
     let mut sim = Simulation::new(&s).unwrap();
     let n = 200;
-    println!("time s  contacts  step us  contact us  contact share");
+    println!("time s  contacts  step us  contact us a step  contact share");
     let whole = std::env::args().any(|a| a == "--whole-flight");
     let times: Vec<f64> = if whole { (1..=49).map(|i| i as f64 * 0.1).collect() } else { vec![0.5, 1.2, 2.5, 3.6] };
     let (mut step_sum, mut pass_sum, mut largest) = (0.0, 0.0, 0.0f64);
@@ -64,7 +65,9 @@ fn main() {
                     &mut set,
                 );
             }
-            let pass = start.elapsed().as_secs_f64() / n as f64;
+            // A contact evaluated every m steps (contact.interval) costs a pass
+            // every m steps.
+            let pass = start.elapsed().as_secs_f64() / n as f64 / f64::from(t.interval);
             steps.push(step);
             passes.push(pass);
             shares.push(pass / step);
@@ -73,7 +76,7 @@ fn main() {
         let share = median(shares);
         (step_sum, pass_sum, largest) = (step_sum + step, pass_sum + pass, largest.max(share));
         println!(
-            "{:6.2}  {:8}  {:7.2}  {:10.2}  {:12.1} %",
+            "{:6.2}  {:8}  {:7.2}  {:17.2}  {:12.1} %",
             sim.state().time,
             set.points.len(),
             step * 1e6,

@@ -264,6 +264,19 @@ pub struct TargetModel {
     pub lone: Vec<u32>,
     /// The environment's force on the target: its weight `M g` on the ground, N.
     pub weight: DVec3,
+    /// Steps between two evaluations of the contact, m >= 1 (default 1).
+    ///
+    /// With m > 1 the contact is evaluated at every m-th state only and its force
+    /// acts there m times over, and not at the states between: the impulse
+    /// multiple time stepping of Grubmüller et al. (1991) and Tuckerman, Berne
+    /// and Martyna (1992), "Verlet-I" or impulse r-RESPA. Velocity Verlet then
+    /// kicks the nodes and the target by `m dt/2 F_c` at each end of the m steps
+    /// and integrates the threads alone between: symplectic and second order in
+    /// `m dt`, and momentum is still conserved. It holds while `m dt` is short
+    /// against the contact's period `2 pi sqrt(m_node / k)` and against the
+    /// fastest thread mode (no resonance: [`Model::contact_weight`], and the
+    /// check of `Simulation::batch`).
+    pub interval: u32,
 }
 
 impl TargetModel {
@@ -288,6 +301,7 @@ impl TargetModel {
             segment_nodes: Vec::new(),
             lone: Vec::new(),
             weight: DVec3::ZERO,
+            interval: 1,
         }
     }
 
@@ -320,6 +334,7 @@ impl TargetModel {
                 friction: s.contact.friction,
             },
         );
+        m.interval = s.contact.interval;
         if s.environment.kind == crate::scenario::EnvironmentKind::Ground && !t.fixed {
             let g = DVec3::from_array(s.environment.gravity_direction).normalize();
             m.weight = g * (s.environment.gravity * t.mass);
@@ -816,8 +831,20 @@ impl Model {
     /// under Verlet for `dt <= (2 / omega) (sqrt(1 + zeta^2) - zeta)` with
     /// `zeta = gamma / (2 omega)`. Fixed nodes (the launcher end) count as infinite
     /// masses. Belts are far softer than the threads (f / l1 against E A / l0) but
-    /// are included with their elastic stiffness.
+    /// are included with their elastic stiffness. A target's contact bounds it
+    /// too ([`Model::contact_step`]), divided by its interval m: its impulses
+    /// come every m steps.
     pub fn stable_step(&self, safety: f64) -> f64 {
+        let mut dt = self.thread_step();
+        if let Some(t) = &self.target {
+            dt = dt.min(self.contact_step(t) / t.interval as f64);
+        }
+        safety * dt
+    }
+
+    /// The stable step of [`Model::stable_step`] at safety 1 from the threads and
+    /// belts alone, s: `2 / omega_max` of the net's fastest mode, less its damping.
+    pub fn thread_step(&self) -> f64 {
         let mut omega2 = vec![0.0f64; self.node_count];
         let mut gamma = vec![0.0f64; self.node_count];
         let mut add = |i: usize, j: usize, k: f64, c: f64, fixed_j: bool| {
@@ -851,10 +878,25 @@ impl Model {
             let z = gamma[i] / (2.0 * w);
             dt = dt.min(2.0 / w * ((1.0 + z * z).sqrt() - z));
         }
-        if let Some(t) = &self.target {
-            dt = dt.min(self.contact_step(t));
+        dt
+    }
+
+    /// The factor the target's contact forces act with at the state after `step`
+    /// steps: 1 when the contact is evaluated every step (interval 1, or no
+    /// target); with interval m > 1, m at every m-th state (the impulse of the m
+    /// steps to the next evaluation, impulse multiple time stepping: see
+    /// [`TargetModel::interval`]) and 0 at the states between.
+    pub fn contact_weight(&self, step: u64) -> f64 {
+        match &self.target {
+            Some(t) if t.interval > 1 => {
+                if step.is_multiple_of(u64::from(t.interval)) {
+                    f64::from(t.interval)
+                } else {
+                    0.0
+                }
+            }
+            _ => 1.0,
         }
-        safety * dt
     }
 
     /// The stable step of the contact with a target at safety 1, s, by the same rule

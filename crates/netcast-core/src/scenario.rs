@@ -600,11 +600,19 @@ pub struct ContactConfig {
     pub damping_ratio: f64,
     /// Coulomb friction coefficient mu, static and kinetic. Default 0.3; allowed [0, 10].
     pub friction: f64,
+    /// Steps between two evaluations of the contact, m: the contact is evaluated
+    /// at every m-th state and acts there as an impulse of m steps (impulse
+    /// multiple time stepping, docs/capture.md). Default 1 (every step); allowed
+    /// from 1 to the most that keeps `m dt` within `1 / omega_max` of the net's
+    /// fastest thread mode (6 for the reference net at its step of 8.32e-6 s).
+    /// The automatic step keeps `m dt` within the contact's own stable step, so a
+    /// large m shrinks it.
+    pub interval: u32,
 }
 
 impl Default for ContactConfig {
     fn default() -> Self {
-        ContactConfig { stiffness: 1000.0, damping_ratio: 0.5, friction: 0.3 }
+        ContactConfig { stiffness: 1000.0, damping_ratio: 0.5, friction: 0.3, interval: 1 }
     }
 }
 
@@ -991,6 +999,9 @@ impl Scenario {
             return Err(range_err("contact.damping_ratio", c.damping_ratio, "a finite number in [0, 1)"));
         }
         within("contact.friction", c.friction, 0.0, 10.0)?;
+        if c.interval == 0 {
+            return Err(range_err("contact.interval", c.interval, "a whole number of steps, at least 1"));
+        }
         let z = &self.closing;
         within("closing.delay", z.delay, 0.0, 1e4)?;
         if !(z.rate.is_finite() && z.rate > 0.0 && z.rate <= 1e4) {

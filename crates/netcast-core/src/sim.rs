@@ -398,18 +398,25 @@ pub struct Cadence {
 
 impl Cadence {
     /// The cadence of `scenario` flown on `model` (its own).
+    ///
+    /// With the contact every m steps (`contact.interval`), the rows and the end
+    /// fall on states where it is evaluated, whose velocities have had both
+    /// halves of its impulse: the steps of a row and of the run are multiples of
+    /// m (rounded up).
     pub fn of(scenario: &Scenario, model: &Model) -> Cadence {
         let interval = scenario.output.interval;
+        let m = model.target.as_ref().map_or(1, |t| u64::from(t.interval));
+        let whole = |n: u64| n.div_ceil(m) * m;
         let (dt, steps_per_row) = if scenario.integrator.dt > 0.0 {
             let dt = scenario.integrator.dt;
-            (dt, ((interval / dt).round() as u64).max(1))
+            (dt, whole(((interval / dt).round() as u64).max(1)))
         } else {
             // Shrink the automatic step so that it divides the output interval.
             let bound = model.stable_step(scenario.integrator.safety);
-            let m = (interval / bound).ceil().max(1.0);
-            (interval / m, m as u64)
+            let n = whole((interval / bound).ceil().max(1.0) as u64);
+            (interval / n as f64, n)
         };
-        let total_steps = (scenario.duration / dt - 1e-9).ceil().max(1.0) as u64;
+        let total_steps = whole((scenario.duration / dt - 1e-9).ceil().max(1.0) as u64);
         Cadence { dt, steps_per_row, total_steps }
     }
 }
@@ -472,6 +479,24 @@ impl<R: Real> Simulation<R> {
             "a flight with a target or a closing mechanism flies alone"
         );
         let cadence = Cadence::of(scenario, &models[0]);
+        if let Some(t) = &models[0].target {
+            // Impulses every m steps stay clear of the threads' resonances while
+            // m dt omega_max <= 1 (omega_max = 2 / thread_step).
+            let most = (0.5 * models[0].thread_step() / cadence.dt).floor().max(1.0);
+            if f64::from(t.interval) > most {
+                return Err(ScenarioError::OutOfRange {
+                    key: "contact.interval".into(),
+                    value: t.interval.to_string(),
+                    allowed: format!(
+                        "a whole number of steps from 1 to {most} with this net and step ({:.3e} s): \
+                         the contact's impulses must come within 1 / omega_max = {:.3e} s of the fastest thread mode",
+                        cadence.dt,
+                        0.5 * models[0].thread_step()
+                    ),
+                }
+                .into());
+            }
+        }
         for (s, m) in scenarios.iter().zip(&models).skip(1) {
             assert_eq!(Cadence::of(s, m), cadence, "the flights of a batch share a step");
         }
@@ -492,7 +517,12 @@ impl<R: Real> Simulation<R> {
         let state = State::initial(&model, &lanes);
         let mut current = Evaluation::new(&model);
         {
-            let fm = ForceModel { model: &model, lanes: &lanes, environment: environment.as_ref() };
+            let fm = ForceModel {
+                model: &model,
+                lanes: &lanes,
+                environment: environment.as_ref(),
+                contact_weight: model.contact_weight(0),
+            };
             fm.evaluate(&state, 0.0, &state.position, &state.velocity, &mut current);
         }
         // The launch energy of every pilot mass, whenever it fires.
@@ -629,7 +659,12 @@ impl<R: Real> Simulation<R> {
     /// out the tether, feed the metrics. A lane whose state turns non-finite fails
     /// alone; the step returns an error once every lane has failed.
     pub fn step(&mut self) -> Result<(), SimError> {
-        let fm = ForceModel { model: &self.model, lanes: &self.lanes, environment: self.environment.as_ref() };
+        let fm = ForceModel {
+            model: &self.model,
+            lanes: &self.lanes,
+            environment: self.environment.as_ref(),
+            contact_weight: self.model.contact_weight(self.step + 1),
+        };
         self.previous.save(&mut self.current);
         // The stepper leaves the velocities at the start of the step in
         // `start_velocity` and takes the damping work and the net's centre of mass
@@ -694,8 +729,12 @@ impl<R: Real> Simulation<R> {
             (self.dissipation.contact, self.dissipation.friction, self.dissipation.environment_work);
         for k in 0..R::LANES {
             let (mut wd, mut wf) = (0.0, 0.0);
-            for set in [&self.previous.target[k].contact, &self.current.target[k].contact] {
-                for c in &set.points {
+            for tf in [&self.previous.target[k], &self.current.target[k]] {
+                if tf.weight == 0.0 {
+                    continue; // between two evaluations: the set did not act
+                }
+                let q = q * tf.weight; // the forces as they acted
+                for c in &tf.contact.points {
                     let (a, b) = (c.a as usize, c.b as usize);
                     let va = v0[a].lane(k) + v1[a].lane(k);
                     let v = if a == b { va } else { va * (1.0 - c.s) + (v0[b].lane(k) + v1[b].lane(k)) * c.s };
@@ -715,6 +754,9 @@ impl<R: Real> Simulation<R> {
     /// Feeds the capture metrics from the evaluation at the committed state.
     fn track_capture(&mut self) {
         for (k, tf) in self.current.target.iter().enumerate() {
+            if tf.weight == 0.0 {
+                continue; // the last evaluation's set, taken already
+            }
             let c = &mut self.capture[k];
             if !tf.contact.points.is_empty() && c.first_contact.is_none() {
                 c.first_contact = Some(self.state.time);
@@ -834,7 +876,12 @@ impl<R: Real> Simulation<R> {
         if mask.any() {
             // The brake moves to the new M_N, a pilot mass moves: re-evaluate at the
             // same positions (no work is done), in the lanes where that happened.
-            let fm = ForceModel { model: &self.model, lanes: &self.lanes, environment: self.environment.as_ref() };
+            let fm = ForceModel {
+                model: &self.model,
+                lanes: &self.lanes,
+                environment: self.environment.as_ref(),
+                contact_weight: self.model.contact_weight(self.step),
+            };
             let (state, time) = (&self.state, self.state.time);
             if mask.all() {
                 fm.evaluate(state, time, &state.position, &state.velocity, &mut self.current);

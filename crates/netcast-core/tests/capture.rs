@@ -23,6 +23,7 @@ struct Rig {
     verlet: VelocityVerlet,
     environment: Box<dyn Environment>,
     time: f64,
+    steps: u64,
 }
 
 impl Rig {
@@ -38,18 +39,25 @@ impl Rig {
         let lanes = LaneParams::of(&model);
         let state = State::initial(&model, &lanes);
         let mut current = Evaluation::new(&model);
-        ForceModel { model: &model, lanes: &lanes, environment: environment.as_ref() }.evaluate(
+        let contact_weight = model.contact_weight(0);
+        ForceModel { model: &model, lanes: &lanes, environment: environment.as_ref(), contact_weight }.evaluate(
             &state,
             0.0,
             &state.position,
             &state.velocity,
             &mut current,
         );
-        Rig { model, lanes, state, current, verlet: VelocityVerlet::default(), environment, time: 0.0 }
+        Rig { model, lanes, state, current, verlet: VelocityVerlet::default(), environment, time: 0.0, steps: 0 }
     }
 
     fn step(&mut self, dt: f64) {
-        let fm = ForceModel { model: &self.model, lanes: &self.lanes, environment: self.environment.as_ref() };
+        self.steps += 1;
+        let fm = ForceModel {
+            model: &self.model,
+            lanes: &self.lanes,
+            environment: self.environment.as_ref(),
+            contact_weight: self.model.contact_weight(self.steps),
+        };
         self.verlet.step(&fm, &mut self.state, dt, &mut self.current);
         self.time += dt;
     }
@@ -338,6 +346,7 @@ fn bad_capture_keys_are_refused_by_name() {
         ("closing.rate", "0", "closing.rate"),
         ("closing.min_fraction", "1.5", "closing.min_fraction"),
         ("closing.delay", "-1", "closing.delay"),
+        ("contact.interval", "0", "contact.interval"),
     ];
     for &(key, value, named) in cases {
         let mut s = Scenario::default();
@@ -357,6 +366,18 @@ fn bad_capture_keys_are_refused_by_name() {
     s.integrator.kind = IntegratorKind::Verlet;
     s.environment.kind = EnvironmentKind::Orbit;
     assert_eq!(s.validate().unwrap_err().key(), "target.shape");
+    // Impulses every m steps must stay within 1 / omega_max of the fastest thread
+    // mode: m dt <= thread_step / 2, m <= 6 for the reference net at the step
+    // 8.3195e-6 s (the automatic step of interval 1, safety 0.08). The automatic
+    // step never meets it: it shrinks with m to keep m dt within the contact's own
+    // stable step.
+    let mut s = scenario_file("capture-sphere.toml");
+    s.integrator.dt = 8.3195e-6;
+    s.contact.interval = 6;
+    Simulation::new(&s).unwrap();
+    s.contact.interval = 7;
+    let Err(netcast_core::SimError::Scenario(e)) = Simulation::new(&s) else { panic!("interval 7 was taken") };
+    assert_eq!(e.key(), "contact.interval", "{e}");
 }
 
 /// The capture verdict compares the target's speed relative to the net with the
@@ -378,29 +399,32 @@ fn pilots_fired_late_still_give_a_capture() {
 /// It took the velocities at the end of the step twice (the node pass of the
 /// budget had already left the next step's start velocities where the contact's
 /// pass read them), and the budget of the capture map closed only within 1.2e-3.
-/// Bound: over 20 steps of the catch of `capture-sphere.toml`, each step's
+/// Bound: over 20 steps of the catch of `capture-sphere.toml` (from 1.3 s, once
+/// four contacts hold), each step's
 /// contact and friction work to 1e-9 of itself plus 1e-12 J (the error of
 /// differencing the accumulated sums; a velocity off by one step's kick misses by
 /// about 1e-3 of it).
 #[test]
 fn contact_work_over_a_step_takes_the_velocities_at_both_ends() {
     let mut sim = Simulation::new(&scenario_file("capture-sphere.toml")).unwrap();
-    while sim.state().time < 1.3 {
+    while sim.state().time < 1.3 || sim.evaluation().target[0].contact.points.len() < 4 {
         sim.step().unwrap();
     }
     let q = 0.25 * sim.dt();
     let mut sliding = 0;
     for _ in 0..20 {
-        let (set0, v0, e0) = (sim.evaluation().target[0].contact.clone(), sim.state().velocity.clone(), sim.energy());
+        let (tf0, v0, e0) = (sim.evaluation().target[0].clone(), sim.state().velocity.clone(), sim.energy());
         sim.step().unwrap();
-        let (set1, v1, e1) = (&sim.evaluation().target[0].contact, &sim.state().velocity, sim.energy());
+        let (tf1, v1, e1) = (&sim.evaluation().target[0], &sim.state().velocity, sim.energy());
+        let set1 = &tf1.contact;
         let (mut damping, mut friction) = (0.0, 0.0);
-        for set in [&set0, set1] {
-            for c in &set.points {
+        // The forces as they acted: the set's times its weight (contact.interval).
+        for tf in [&tf0, tf1] {
+            for c in &tf.contact.points {
                 let (a, b) = (c.a as usize, c.b as usize);
                 let v = (v0[a] + v1[a]) * (1.0 - c.s) + (v0[b] + v1[b]) * c.s;
-                damping += q * c.force.damping.dot(v);
-                friction += q * c.force.friction.dot(v);
+                damping += q * tf.weight * c.force.damping.dot(v);
+                friction += q * tf.weight * c.force.friction.dot(v);
             }
         }
         let w = sim.state().target[0].work;
@@ -412,4 +436,57 @@ fn contact_work_over_a_step_takes_the_velocities_at_both_ends() {
         sliding += usize::from(friction.abs() > 1e-9);
     }
     assert!(sliding > 0, "no friction work to check");
+}
+
+/// A chain of three 10 g nodes on stiff threads (1e5 N/m, stretched, so they
+/// ring at some 5 times the contact's frequency) pressed into a fixed sphere
+/// and sliding over it, flown for 1024 steps of 1 us with the contact (damping
+/// ratio `zeta`) every `m` steps (m divides 1024: the flight ends at an
+/// evaluation, where the scheme's outer step ends): the final node positions.
+/// The contacts hold throughout and everything is continuous (no friction, and a
+/// sphere's nearest point moves smoothly along a segment), so the scheme's own
+/// order shows; a contact that starts or ends between two evaluations adds an
+/// error of the same order whose factor depends on where it falls.
+fn chain_on_a_sphere(m: u32, zeta: f64) -> Vec<DVec3> {
+    let mut links = LinkSet::default();
+    links.push_spring(0, 1, 0.0999, 1e5, 0.0, ThreadClass::Mesh);
+    links.push_spring(1, 2, 0.0999, 1e5, 0.0, ThreadClass::Mesh);
+    let law = ContactLaw { stiffness: 1e4, damping_ratio: zeta, friction: 0.0 };
+    let mut sphere = TargetModel::new(Shape::Sphere { radius: 1.0 }, 1.0, None, true, body_at(DVec3::ZERO), law);
+    sphere.interval = m;
+    let x = vec![DVec3::new(-0.13, 0.0, 0.999), DVec3::new(-0.03, 0.0, 0.999), DVec3::new(0.07, 0.0, 0.999)];
+    let v = vec![DVec3::new(0.2, 0.0, -1.0); 3];
+    let mut rig = Rig::new(vec![0.01; 3], x, v, links, sphere, Box::new(Vacuum));
+    for _ in 0..1024 {
+        rig.step(1e-6);
+        let c = &rig.current.target[0].contact.points;
+        assert_eq!(c.len(), 2, "both segments stay in contact");
+    }
+    rig.state.position
+}
+
+/// Bound: impulse multiple time stepping (`contact.interval` = m) is second order
+/// in its impulse interval m dt. Against the flight with the contact every step
+/// (m = 1):
+/// - undamped, the error is C (m^2 - 1) dt^2, so each doubling of m from 4 to
+///   32 multiplies it by ((2m)^2 - 1) / (m^2 - 1) (4.2, 4.05, 4.01), within 2 %;
+/// - with the contact's damping (zeta = 0.3), each doubling multiplies it by 3.5
+///   to 4.5. The damping takes the predicted velocity, which must carry the
+///   impulse only where it acts: a prediction that kept it one step too long and
+///   guessed none before the next gave an error 1000 times larger, and first
+///   order (a factor 2.0).
+#[test]
+fn contact_every_m_steps_is_second_order_in_m_dt() {
+    for zeta in [0.0, 0.3] {
+        let every = chain_on_a_sphere(1, zeta);
+        let error =
+            |m: u32| chain_on_a_sphere(m, zeta).iter().zip(&every).map(|(a, b)| (*a - *b).length()).fold(0.0, f64::max);
+        for m in [4u32, 8, 16] {
+            let (e1, e2) = (error(m), error(2 * m));
+            let ratio = e2 / e1;
+            let expected = f64::from(4 * m * m - 1) / f64::from(m * m - 1);
+            let ok = if zeta == 0.0 { (ratio / expected - 1.0).abs() < 0.02 } else { (3.5..=4.5).contains(&ratio) };
+            assert!(ok, "zeta {zeta}, m = {m} to {}: the error went from {e1:.3e} to {e2:.3e} m, {ratio} times", 2 * m);
+        }
+    }
 }

@@ -48,7 +48,7 @@ impl EnvStepper {
         }
         let mut current = Evaluation::new(&model);
         let next = Evaluation::new(&model);
-        ForceModel { model: &model, lanes: &lanes, environment: environment.as_ref() }.evaluate(
+        ForceModel { model: &model, lanes: &lanes, environment: environment.as_ref(), contact_weight: 1.0 }.evaluate(
             &state,
             0.0,
             &state.position,
@@ -60,7 +60,12 @@ impl EnvStepper {
 
     fn step(&mut self, dt: f64) {
         let v0 = self.state.velocity.clone();
-        let fm = ForceModel { model: &self.model, lanes: &self.lanes, environment: self.environment.as_ref() };
+        let fm = ForceModel {
+            model: &self.model,
+            lanes: &self.lanes,
+            environment: self.environment.as_ref(),
+            contact_weight: 1.0,
+        };
         // The stepper evaluates in place: keep the forces at the start of the step.
         self.next.clone_from(&self.current);
         self.verlet.step(&fm, &mut self.state, dt, &mut self.current);

@@ -140,7 +140,7 @@ fn leaving_the_stored_tether_out_of_a_step_changes_no_bit() {
     let t = model.tether.clone().unwrap();
     let dt = model.stable_step(s.integrator.safety);
     let fly = |environment: &dyn Environment<f64>| {
-        let fm = ForceModel { model: &model, lanes: &lanes, environment };
+        let fm = ForceModel { model: &model, lanes: &lanes, environment, contact_weight: 1.0 };
         let mut state = State::initial(&model, &lanes);
         let mut e = Evaluation::new(&model);
         fm.evaluate(&state, 0.0, &state.position, &state.velocity, &mut e);

@@ -64,16 +64,28 @@ pub struct TargetForces {
     pub contact: contact::ContactSet,
     /// The environment's force on the target (its weight on the ground), N.
     pub environment: DVec3,
+    /// The factor the forces of `contact` act with at this state
+    /// ([`ForceModel::contact_weight`]): 1 with the contact evaluated every step;
+    /// with interval m, m where it was evaluated and 0 between, where `contact`
+    /// is still the last evaluation's (what the outputs report).
+    pub weight: f64,
 }
 
 impl TargetForces {
     /// The whole force on the target, N.
     pub fn force(&self) -> DVec3 {
-        self.contact.body_force.total() + self.environment
+        self.contact.body_force.total() * self.weight + self.environment
     }
     /// The whole torque on the target about its centre, N m.
     pub fn torque(&self) -> DVec3 {
-        self.contact.body_torque.total()
+        self.contact.body_torque.total() * self.weight
+    }
+    /// The parts of that force and torque whose work the budget keeps apart, as
+    /// they act: the contact's damping, its friction, and the environment's force
+    /// (no torque), N and N m.
+    pub fn parts(&self) -> [(DVec3, DVec3); 3] {
+        let (f, tau, w) = (&self.contact.body_force, &self.contact.body_torque, self.weight);
+        [(f.damping * w, tau.damping * w), (f.friction * w, tau.friction * w), (self.environment, DVec3::ZERO)]
     }
 }
 
@@ -213,6 +225,11 @@ pub struct ForceModel<'a, R: Real = f64> {
     pub lanes: &'a LaneParams<R>,
     /// The surroundings.
     pub environment: &'a dyn Environment<R>,
+    /// The factor the target's contact forces act with at the state evaluated:
+    /// [`Model::contact_weight`] of its step (1 with the contact evaluated every
+    /// step, or no target). At 0 the contact is not evaluated and its set is
+    /// kept.
+    pub contact_weight: f64,
 }
 
 impl<R: Real> ForceModel<'_, R> {
@@ -366,14 +383,19 @@ impl<R: Real> ForceModel<'_, R> {
         if let Some(t) = &model.target {
             // The target's contact, lane by lane with the one law at f64 (a flight
             // with a target flies alone: crate::batch).
+            let w = self.contact_weight;
             for k in 0..R::LANES {
+                let tf = &mut out.target[k];
+                (tf.environment, tf.weight) = (t.weight, w);
+                if w == 0.0 {
+                    continue; // between two evaluations (interval m > 1)
+                }
                 let pose = contact::TargetPose {
                     shape: &t.shape,
                     mass: &t.mass,
                     fixed: t.fixed,
                     body: &state.target[k].trial,
                 };
-                let tf = &mut out.target[k];
                 pose.contacts(
                     &t.law,
                     &t.segments,
@@ -384,11 +406,10 @@ impl<R: Real> ForceModel<'_, R> {
                     |i| state.inverse_mass[i].lane(k),
                     &mut tf.contact,
                 );
-                tf.environment = t.weight;
                 let force = &mut out.force;
                 contact::add_to_nodes(&tf.contact, |i, f| {
                     let mut x = force[i];
-                    x.set_lane(k, x.lane(k) + f);
+                    x.set_lane(k, x.lane(k) + f * w);
                     force[i] = x;
                 });
             }

@@ -97,9 +97,14 @@ impl<R: Real> VelocityVerlet<R> {
         let released = state.payout.iter().map(|p| p.released).max().unwrap_or(0);
         let extent = if forces.environment.is_inert() { model.active_extent(released) } else { (n, model.links.len()) };
         let short = extent != (n, model.links.len());
+        let impulse = impulse_prediction(forces, state, dt, evaluation);
         #[allow(clippy::type_complexity)]
         let block = |(n0, links, kick, d, t): (usize, (u32, u32), Kick<'_, R>, &mut [R::V3], &mut [R])| {
             first_kick::<R>(kick.x, kick.v0, kick.v, kick.p, kick.f, d, kick.im, half, dt_r);
+            let nodes = n0..n0 + kick.p.len();
+            for &(i, dp) in impulse.iter().filter(|(i, _)| nodes.contains(i)) {
+                kick.p[i - n0] += dp;
+            }
             forces.block_links(n0, links, kick.x, kick.p, kick.f, d, t)
         };
         let sched = &model.schedule;
@@ -252,22 +257,52 @@ fn last_kick_with_sums<R: Real>(
     sums
 }
 
+/// The change that the contact's impulses make to the nodes' predicted velocities,
+/// `(node, dv)`: none while the contact's weight stays as it was (every step
+/// with `contact.interval` = 1). With interval m the prediction
+/// `v~ = v_(n+1/2) + dt/2 F / m` is for the force at the end of the step, so it
+/// takes the contact's impulse out after the state where it acted (weight m, then
+/// 0), and puts it in, with the last evaluation's forces, before the state where
+/// it acts next (weight 0, then m): `dv = (w_(n+1) - w_n) F_c dt/2 / m_i`.
+fn impulse_prediction<R: Real>(
+    forces: &ForceModel<'_, R>,
+    state: &State<R>,
+    dt: f64,
+    e: &Evaluation<R>,
+) -> Vec<(usize, R::V3)> {
+    let mut out: Vec<(usize, R::V3)> = Vec::new();
+    for (k, tf) in e.target.iter().enumerate() {
+        let change = forces.contact_weight - tf.weight;
+        if change == 0.0 {
+            continue;
+        }
+        crate::forces::contact::add_to_nodes(&tf.contact, |i, f| {
+            let mut dv = R::V3::ZERO;
+            dv.set_lane(k, f * (change * 0.5 * dt * state.inverse_mass[i].lane(k)));
+            out.push((i, dv));
+        });
+    }
+    out
+}
+
 /// The target's first kick and drift ([`crate::rigid`]) with the forces at the start
 /// of the step, and its predicted velocities for the forces at the end, in the
-/// same scheme as the nodes: `v~ = v_(n+1/2) + dt/2 F_n / M`.
+/// same scheme as the nodes: `v~ = v_(n+1/2) + dt/2 F / M`, with the contact's
+/// force at the weight it will have there (as [`impulse_prediction`]).
 fn target_first_kick<R: Real>(forces: &ForceModel<'_, R>, state: &mut State<R>, dt: f64, e: &Evaluation<R>) {
     let Some(t) = forces.model.target.as_ref().filter(|t| !t.fixed) else { return };
     for (ts, tf) in state.target.iter_mut().zip(&e.target) {
-        let c = &tf.contact;
         let (f, tau) = (tf.force(), tf.torque());
-        let parts = [
-            (c.body_force.damping, c.body_torque.damping),
-            (c.body_force.friction, c.body_torque.friction),
-            (tf.environment, glam::DVec3::ZERO),
-        ];
-        ts.work = ts.body.kick(&t.mass, 0.5 * dt, f, tau, parts);
+        ts.work = ts.body.kick(&t.mass, 0.5 * dt, f, tau, tf.parts());
         ts.body.drift(&t.mass, dt);
         ts.trial = ts.body;
+        let w = forces.contact_weight;
+        let (f, tau) = if w == tf.weight {
+            (f, tau)
+        } else {
+            let c = &tf.contact;
+            (c.body_force.total() * w + tf.environment, c.body_torque.total() * w)
+        };
         ts.trial.kick(&t.mass, 0.5 * dt, f, tau, []);
     }
 }
@@ -277,13 +312,7 @@ fn target_first_kick<R: Real>(forces: &ForceModel<'_, R>, state: &mut State<R>, 
 fn target_last_kick<R: Real>(forces: &ForceModel<'_, R>, state: &mut State<R>, dt: f64, e: &Evaluation<R>) {
     let Some(t) = forces.model.target.as_ref().filter(|t| !t.fixed) else { return };
     for (ts, tf) in state.target.iter_mut().zip(&e.target) {
-        let c = &tf.contact;
-        let parts = [
-            (c.body_force.damping, c.body_torque.damping),
-            (c.body_force.friction, c.body_torque.friction),
-            (tf.environment, glam::DVec3::ZERO),
-        ];
-        let w = ts.body.kick(&t.mass, 0.5 * dt, tf.force(), tf.torque(), parts);
+        let w = ts.body.kick(&t.mass, 0.5 * dt, tf.force(), tf.torque(), tf.parts());
         for (a, b) in ts.work.iter_mut().zip(w) {
             *a += b;
         }

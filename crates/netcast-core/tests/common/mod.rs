@@ -30,7 +30,7 @@ impl Stepper {
             state.inverse_mass[i] = 0.0;
         }
         let mut current = Evaluation::new(&model);
-        ForceModel { model: &model, lanes: &lanes, environment: &Vacuum }.evaluate(
+        ForceModel { model: &model, lanes: &lanes, environment: &Vacuum, contact_weight: 1.0 }.evaluate(
             &state,
             0.0,
             &state.position,
@@ -41,7 +41,7 @@ impl Stepper {
     }
 
     pub fn step(&mut self, dt: f64) {
-        let fm = ForceModel { model: &self.model, lanes: &self.lanes, environment: &Vacuum };
+        let fm = ForceModel { model: &self.model, lanes: &self.lanes, environment: &Vacuum, contact_weight: 1.0 };
         self.verlet.step(&fm, &mut self.state, dt, &mut self.current);
     }
 }
