@@ -13,6 +13,14 @@
 //! second order (Groot and Warren's modified velocity Verlet with lambda = 1).
 //! Without damping it is the plain symplectic velocity Verlet.
 //!
+//! A target's contact evaluated every m steps ([`crate::model::TargetModel::interval`])
+//! enters `F` as `m F_c` at every m-th state and not at those between
+//! ([`crate::model::Model::contact_weight`]): a kick of `m dt/2 F_c` at each end of
+//! an outer step of `m dt` with the threads alone between, the impulse multiple
+//! time stepping ("Verlet-I", impulse r-RESPA) of Grubmüller et al. (1991) and
+//! Tuckerman, Berne and Martyna (1992), second order in `m dt`. The prediction
+//! `v~` then holds the contact's impulse only where it acts (`impulse_prediction`).
+//!
 //! A step runs in three phases, the node passes over the model's node blocks
 //! ([`crate::model::LinkSchedule`], in parallel for large nets): the first kick, the
 //! drift and the prediction of a block followed at once by its own links
