@@ -482,7 +482,8 @@ impl<R: Real> Simulation<R> {
         if let Some(t) = &models[0].target {
             // Impulses every m steps stay clear of the threads' resonances while
             // m dt omega_max <= 1 (omega_max = 2 / thread_step).
-            let most = (0.5 * models[0].thread_step() / cadence.dt).floor().max(1.0);
+            let limit = 0.5 * models[0].thread_step();
+            let most = (limit / cadence.dt).floor().max(1.0);
             if f64::from(t.interval) > most {
                 return Err(ScenarioError::OutOfRange {
                     key: "contact.interval".into(),
@@ -490,8 +491,7 @@ impl<R: Real> Simulation<R> {
                     allowed: format!(
                         "a whole number of steps from 1 to {most} with this net and step ({:.3e} s): \
                          the contact's impulses must come within 1 / omega_max = {:.3e} s of the fastest thread mode",
-                        cadence.dt,
-                        0.5 * models[0].thread_step()
+                        cadence.dt, limit
                     ),
                 }
                 .into());

@@ -74,11 +74,19 @@ pub struct TargetForces {
 impl TargetForces {
     /// The whole force on the target, N.
     pub fn force(&self) -> DVec3 {
-        self.contact.body_force.total() * self.weight + self.environment
+        self.force_at(self.weight)
     }
     /// The whole torque on the target about its centre, N m.
     pub fn torque(&self) -> DVec3 {
-        self.contact.body_torque.total() * self.weight
+        self.torque_at(self.weight)
+    }
+    /// The whole force on the target with the contact's forces at `weight`, N.
+    pub fn force_at(&self, weight: f64) -> DVec3 {
+        self.contact.body_force.total() * weight + self.environment
+    }
+    /// The whole torque on the target with the contact's at `weight`, N m.
+    pub fn torque_at(&self, weight: f64) -> DVec3 {
+        self.contact.body_torque.total() * weight
     }
     /// The parts of that force and torque whose work the budget keeps apart, as
     /// they act: the contact's damping, its friction, and the environment's force

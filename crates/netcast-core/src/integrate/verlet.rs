@@ -305,12 +305,7 @@ fn target_first_kick<R: Real>(forces: &ForceModel<'_, R>, state: &mut State<R>, 
         ts.body.drift(&t.mass, dt);
         ts.trial = ts.body;
         let w = forces.contact_weight;
-        let (f, tau) = if w == tf.weight {
-            (f, tau)
-        } else {
-            let c = &tf.contact;
-            (c.body_force.total() * w + tf.environment, c.body_torque.total() * w)
-        };
+        let (f, tau) = if w == tf.weight { (f, tau) } else { (tf.force_at(w), tf.torque_at(w)) };
         ts.trial.kick(&t.mass, 0.5 * dt, f, tau, []);
     }
 }
