@@ -9,7 +9,11 @@ import sys
 import time
 
 CHILD = r"""
-import sys, threading, time
+import signal, sys, threading, time
+# Python installs its Ctrl-C handler only where SIGINT is not ignored at start,
+# and a shell's background job (`cmd &` without job control, nohup) starts with
+# it ignored: install it, as an interactive interpreter has it.
+signal.signal(signal.SIGINT, signal.default_int_handler)
 import netcast
 
 long = netcast.Scenario()
