@@ -800,7 +800,7 @@ impl TargetPose<'_> {
     /// bounding sphere that need no square root: the segment's own bounding
     /// sphere, then its distance from the centre. A box or a cylinder then skips
     /// the segments whose clearance at their last test the ends have not yet
-    /// used up ([`Candidates`]), and tests the rest: its face planes (a box), a
+    /// used up (`Candidates`), and tests the rest: its face planes (a box), a
     /// Lipschitz bound (a cylinder), then the deepest point. The result is that of
     /// testing every segment.
     #[allow(clippy::too_many_arguments)]

@@ -188,7 +188,7 @@ impl<R: Real> BeltLengths<R> {
         }
     }
 
-    /// The fitted polynomial p(x) = sum_k fit[k] x^(k+1) (Horner), a fraction of f.
+    /// The fitted polynomial p(x) = `sum_k fit[k] x^(k+1)` (Horner), a fraction of f.
     #[inline]
     pub fn fitted(&self, x: R) -> R {
         let mut p = self.fit[FIT_TERMS - 1];
@@ -198,7 +198,7 @@ impl<R: Real> BeltLengths<R> {
         p * x
     }
 
-    /// Its integral P(x) = sum_k fit[k] x^(k+2) / (k+2), with P(0) = 0.
+    /// Its integral P(x) = `sum_k fit[k] x^(k+2) / (k+2)`, with P(0) = 0.
     #[inline]
     pub fn fitted_integral(&self, x: R) -> R {
         let mut p = self.fit[FIT_TERMS - 1] / R::splat((FIT_TERMS + 1) as f64);
