@@ -6,8 +6,9 @@
 //! inside), in body axes: a sphere, a box or a cylinder (its axis on body z). Each
 //! thread segment `a-b` touches the target at its deepest point
 //! `p* = a + s* (b - a)`, where `s*` minimises `phi` along the segment (`phi` of a
-//! convex body is convex: closed form for a sphere, exact for a box and a cylinder
-//! from a handful of candidates, `box_deepest` and `cylinder_deepest`). Its
+//! convex body is convex: closed form for a sphere, exact for a box from the
+//! crossings of its face planes, `box_deepest` (four segments at a time), and for
+//! a cylinder from a handful of candidates, `cylinder_deepest`). Its
 //! depth is `delta = -phi(p*)` and its normal `n = grad phi(p*)`, outward. A node
 //! with no segment (a lone point mass) touches with its own depth. A segment whose ends are outside can be held in its middle:
 //! a target smaller than a mesh cell does not slip through between the nodes.
@@ -39,6 +40,7 @@
 //! The elastic part derives from `U = k delta^2 / 2` (J) per contact; the damping
 //! part (`c ddelta/dt n`) and friction are reported apart, for the energy budget.
 
+use crate::lane::{F64x, Mask, Real, Vec3, V3};
 use crate::rigid::{MassProperties, RigidBody};
 use glam::{DQuat, DVec3};
 
@@ -326,6 +328,9 @@ pub struct ContactSet {
     /// The segments of a pass that reach the contact law: their nodes and their
     /// deepest point (scratch, not part of the result).
     hits: Vec<(u32, u32, Found)>,
+    /// The box's candidates that reach its narrow phase in a pass: their index in
+    /// the list, nodes and ends' offsets from the centre (scratch).
+    tests: Vec<(u32, u32, u32, DVec3, DVec3)>,
 }
 
 impl Clone for ContactSet {
@@ -435,6 +440,7 @@ enum Found {
 }
 
 /// What the narrow phase finds of a segment and a box or a cylinder.
+#[derive(Clone, Copy)]
 enum Narrow {
     /// Clear of the target by at least this, m (a positive `phi` or a lower bound).
     Clear(f64),
@@ -512,109 +518,145 @@ pub struct TargetPose<'a> {
 }
 
 /// The deepest point of the segment `pa + s d`, `s` in [0, 1], in a box of half
-/// extents `h` centred on the origin (body axes): `(s, phi, g)`, exact.
+/// extents `h` centred on the origin (body axes): `(s, phi, g)`, exact, in every
+/// lane of `R` (the segments of one flight, four at a time in
+/// [`TargetPose::contacts`]; every branch a select, so that a lane has the bits
+/// of the scalar code).
 ///
 /// `phi >= m = max_i (|p_i| - h_i)` everywhere, with equality inside the box, so
 /// where the segment enters the box its deepest point minimises `m` along it: the
 /// largest of six affine functions of `s`, the face planes' signed distances
 /// `f_j(s) = c_j + e_j s` (`c_j = sigma pa_i - h_i`, `e_j = sigma d_i`). That
-/// minimum `v` lies at an end or where a decreasing `f_j` meets an increasing one
-/// (at most 9 such points); all of them are tried, unless an end is provably the
-/// lowest (the computed `f_j` are monotone in `s`: see the code). The points
+/// minimum `v` lies at an end when an end is provably the lowest (the computed
+/// `f_j` are monotone in `s`: see the code), else where a decreasing `f_j` meets
+/// an increasing one: at the pair whose crossing is highest (linear-programming
+/// duality; of at most 9 pairs, compared without a division). The points
 /// where every `f_j` is at most `v` form an interval (a single point unless the
 /// segment runs parallel to the deepest face), and `s` is its middle. At an end, or on a face,
 /// `g` is that face's normal; where a decreasing and an increasing face meet, `g`
 /// is the combination of their normals that is normal to the segment
 /// (`g . d = 0`, the stationarity of the minimum). When `m >= 0` along the whole
 /// segment it misses the box's interior, and `phi = v >= 0` says so.
-fn box_deepest(h: DVec3, pa: DVec3, d: DVec3) -> (f64, f64, DVec3) {
-    box_deepest_with(h, pa, d, true)
-}
-
-/// [`box_deepest`], with its two shortcuts (`shortcuts`) or without them (every
-/// candidate tried, and the flat minimum sought every time): the same bits.
 #[inline(always)]
-fn box_deepest_with(h: DVec3, pa: DVec3, d: DVec3, shortcuts: bool) -> (f64, f64, DVec3) {
-    let (mut c, mut e) = ([0.0f64; 6], [0.0f64; 6]);
+fn box_deepest<R: Real>(h: DVec3, pa: R::V3, d: R::V3) -> (R, R, R::V3) {
+    let (zero, one) = (R::splat(0.0), R::splat(1.0));
+    let (p, dd) = ([pa.x(), pa.y(), pa.z()], [d.x(), d.y(), d.z()]);
+    let (mut c, mut e) = ([zero; 6], [zero; 6]);
     for i in 0..3 {
-        c[2 * i] = pa[i] - h[i];
-        e[2 * i] = d[i];
-        c[2 * i + 1] = -pa[i] - h[i];
-        e[2 * i + 1] = -d[i];
+        let hi = R::splat(h[i]);
+        (c[2 * i], e[2 * i], c[2 * i + 1], e[2 * i + 1]) = (p[i] - hi, dd[i], -p[i] - hi, -dd[i]);
     }
-    // The largest face function at s and its face.
-    let m = |s: f64| -> (f64, usize) {
-        let mut best = (c[0] + e[0] * s, 0);
+    // The largest face function at s, and with it the face (the first of equals).
+    let top = |s: R| {
+        let mut v = c[0] + e[0] * s;
         for j in 1..6 {
-            let v = c[j] + e[j] * s;
-            if v > best.0 {
-                best = (v, j);
-            }
+            let x = c[j] + e[j] * s;
+            v = R::select(x.gt(v), x, v);
         }
-        best
+        v
     };
-    let normal = |j: usize| {
-        let mut n = DVec3::ZERO;
-        n[j / 2] = if j.is_multiple_of(2) { 1.0 } else { -1.0 };
-        n
+    let top_face = |s: R| {
+        let (mut v, mut face) = (c[0] + e[0] * s, zero);
+        for j in 1..6 {
+            let x = c[j] + e[j] * s;
+            let higher = x.gt(v);
+            v = R::select(higher, x, v);
+            face = R::select(higher, R::splat(j as f64), face);
+        }
+        (v, face)
     };
-    let (m0, j0) = m(0.0);
-    if d == DVec3::ZERO {
-        return (0.0, m0, normal(j0)); // a lone node
-    }
-    // The ends, then each crossing of a decreasing and an increasing face
-    // function: the lowest, with the pair that crosses there (the first of
-    // equals). The computed f_j are monotone in s, as rounding is, and m is at
+    // The lower end, then the crossings of a decreasing and an increasing face
+    // function. The computed f_j are monotone in s, as rounding is, and m is at
     // least each of them: with a face not decreasing on top at 0,
     // m(x) >= f_j(x) >= f_j(0) = m(0) for every x, so no crossing is lower than
     // that end; likewise with a face not increasing on top at 1.
-    let (mut s, mut v, mut pair) = (0.0, m0, None);
-    let (m1, j1) = m(1.0);
-    if m1 < v {
-        (s, v) = (1.0, m1);
+    let (m0, m1) = (top(zero), top(one));
+    let at_one = m1.lt(m0);
+    let (mut s, mut v) = (R::select(at_one, one, zero), R::select(at_one, m1, m0));
+    let mut end = <R::Mask as Mask>::splat(false);
+    for j in 0..6 {
+        end = end | (c[j].eq_lanes(m0) & e[j].ge(zero)) | ((c[j] + e[j]).eq_lanes(m1) & e[j].le(zero));
     }
-    let end = shortcuts && (e[j0] >= 0.0 || e[j1] <= 0.0);
-    for k in (0..6).filter(|&k| !end && e[k] < 0.0) {
-        for l in (0..6).filter(|&l| e[l] > 0.0) {
-            let x = (c[k] - c[l]) / (e[l] - e[k]);
-            if x > 0.0 && x < 1.0 {
-                let mx = m(x).0;
-                if mx < v {
-                    (s, v, pair) = (x, mx, Some((k, l)));
-                }
-            }
+    // Otherwise the lowest point lies between the ends, where the crossing of a
+    // decreasing and an increasing face is highest (the dual of the linear program
+    // min_s max_j f_j: the largest over the pairs of their crossing's value
+    // `(c_k e_l - c_l e_k) / (e_l - e_k)`, compared without dividing). Axis a's
+    // decreasing face has `c = down_a`, `e = -|d_a|`, axis b's increasing one
+    // `c = up_b`, `e = |d_b|`; a face parallel to the segment takes no part
+    // (the flat minimum below).
+    let ad = [dd[0].abs(), dd[1].abs(), dd[2].abs()];
+    let (mut down, mut up) = ([zero; 3], [zero; 3]);
+    for i in 0..3 {
+        let rising = dd[i].gt(zero);
+        (down[i], up[i]) = (R::select(rising, c[2 * i + 1], c[2 * i]), R::select(rising, c[2 * i], c[2 * i + 1]));
+    }
+    let (mut num, mut den, mut pair) = (R::splat(-1.0), zero, zero);
+    for a in 0..3 {
+        for b in 0..3 {
+            let (n, w) = (down[a] * ad[b] + up[b] * ad[a], ad[a] + ad[b]);
+            let higher = ad[a].gt(zero) & ad[b].gt(zero) & (n * den).gt(num * w);
+            num = R::select(higher, n, num);
+            den = R::select(higher, w, den);
+            pair = R::select(higher, R::splat((3 * a + b) as f64), pair);
         }
     }
-    if v >= 0.0 {
-        return (s, v, normal(m(s).1)); // no point inside
-    }
-    // A flat minimum: the interval where every face function is at most v, when a
-    // face parallel to the segment (so some d_i = 0) is the top one in its middle.
-    if !shortcuts || e.contains(&0.0) {
-        let (mut lo, mut hi) = (0.0f64, 1.0f64);
-        for j in 0..6 {
-            if e[j] > 0.0 {
-                hi = hi.min((v - c[j]) / e[j]);
-            } else if e[j] < 0.0 {
-                lo = lo.max((v - c[j]) / e[j]);
-            }
+    // The pair's axes, and their faces' constants and slopes.
+    let is = |k: usize, m: usize| {
+        let mut any = <R::Mask as Mask>::splat(false);
+        for o in 0..3 {
+            any = any | pair.eq_lanes(R::splat(if m == 0 { 3 * k + o } else { 3 * o + k } as f64));
         }
-        if hi > lo {
-            let mid = 0.5 * (lo + hi);
-            let (vm, km) = m(mid);
-            if e[km] == 0.0 {
-                return (mid, vm, normal(km));
-            }
-        }
-    }
-    let Some((down, up)) = pair else {
-        return (s, v, normal(m(s).1)); // an end
+        any
     };
-    // A ridge: the combination of the two normals that is normal to the segment.
-    let lambda = e[up] / (e[up] - e[down]);
-    let g = normal(down) * lambda + normal(up) * (1.0 - lambda);
-    // Opposite faces equally near (a saddle): g vanishes; keep a normal.
-    (s, v, if g.length_squared() > 1e-24 { g } else { normal(m(s).1) })
+    let pick = |v: &[R; 3], m: usize| R::select(is(0, m), v[0], R::select(is(1, m), v[1], v[2]));
+    let (axis_a, axis_b) = (pick(&[zero, one, R::splat(2.0)], 0), pick(&[zero, one, R::splat(2.0)], 1));
+    let (best_down, best_up, slope_a, slope_b) = (pick(&down, 0), pick(&up, 1), pick(&ad, 0), pick(&ad, 1));
+    let x = (best_down - best_up) / (slope_b + slope_a);
+    let mx = top(x);
+    let crossing = !end & x.gt(zero) & x.lt(one) & mx.lt(v);
+    s = R::select(crossing, x, s);
+    v = R::select(crossing, mx, v);
+    // A flat minimum: where a face parallel to the segment (some d_i = 0) is on
+    // top, the middle of the interval where every face function is at most v.
+    let mut parallel = <R::Mask as Mask>::splat(false);
+    for &di in &dd {
+        parallel = parallel | di.eq_lanes(zero);
+    }
+    let lone = dd[0].eq_lanes(zero) & dd[1].eq_lanes(zero) & dd[2].eq_lanes(zero);
+    let mut flat = parallel & !lone & v.lt(zero);
+    if flat.any() {
+        let (mut lo, mut hi) = (zero, one);
+        for j in 0..6 {
+            let bound = (v - c[j]) / e[j];
+            hi = R::select(e[j].gt(zero), hi.min(bound), hi);
+            lo = R::select(e[j].lt(zero), lo.max(bound), lo);
+        }
+        let mid = R::splat(0.5) * (lo + hi);
+        let (vm, km) = top_face(mid);
+        let mut on_top = <R::Mask as Mask>::splat(false);
+        for (j, &ej) in e.iter().enumerate() {
+            on_top = on_top | (km.eq_lanes(R::splat(j as f64)) & ej.eq_lanes(zero));
+        }
+        flat = flat & hi.gt(lo) & on_top;
+        s = R::select(flat, mid, s);
+        v = R::select(flat, vm, v);
+    }
+    // At a crossing of two axes' faces (a ridge), g is the combination of their
+    // normals that is normal to the segment; elsewhere, and where opposite faces
+    // are equally near (a saddle, where that combination vanishes), the normal of
+    // the face on top at s.
+    let ridge = crossing & !flat & !axis_a.eq_lanes(axis_b) & v.lt(zero);
+    let lambda = slope_b / (slope_b + slope_a);
+    let (_, face) = top_face(s);
+    let mut g = [zero; 3];
+    for (i, g) in g.iter_mut().enumerate() {
+        let (axis, sign) = (R::splat(i as f64), R::select(dd[i].gt(zero), one, -one));
+        let combined = R::select(axis_a.eq_lanes(axis), -sign, zero) * lambda
+            + R::select(axis_b.eq_lanes(axis), sign, zero) * (one - lambda);
+        let (plus, minus) = (face.eq_lanes(R::splat((2 * i) as f64)), face.eq_lanes(R::splat((2 * i + 1) as f64)));
+        *g = R::select(ridge, combined, R::select(plus, one, R::select(minus, -one, zero)));
+    }
+    (s, v, R::V3::new(g[0], g[1], g[2]))
 }
 
 /// A lower bound of how far the segment `pa + s d`, `s` in [0, 1], lies outside
@@ -623,14 +665,57 @@ fn box_deepest_with(h: DVec3, pa: DVec3, d: DVec3, shortcuts: bool) -> (f64, f64
 /// `f_j(s) = c_j + e_j s` of [`box_deepest`] at the nearer end, computed as it
 /// computes them. Then every `f_j(s)` it evaluates for that face is at least
 /// this (the rounding of `c_j + e_j s` is monotone in `s`), so its `phi` is: a
-/// miss, found with six tests instead of its up to 9 crossings.
-fn box_clearance(h: DVec3, pa: DVec3, d: DVec3) -> f64 {
-    let mut clear = f64::NEG_INFINITY;
+/// miss, found with six tests instead of the search.
+#[inline(always)]
+fn box_clearance<R: Real>(h: DVec3, pa: R::V3, d: R::V3) -> R {
+    let (p, dd) = ([pa.x(), pa.y(), pa.z()], [d.x(), d.y(), d.z()]);
+    let mut clear = R::splat(f64::NEG_INFINITY);
     for i in 0..3 {
-        let (up, down) = (pa[i] - h[i], -pa[i] - h[i]);
-        clear = clear.max(up.min(up + d[i])).max(down.min(down + -d[i]));
+        let hi = R::splat(h[i]);
+        let (up, down) = (p[i] - hi, -p[i] - hi);
+        clear = clear.max(up.min(up + dd[i])).max(down.min(down + -dd[i]));
     }
     clear
+}
+
+/// glam's `DQuat * DVec3` in lanes, operation by operation (the same bits in
+/// every lane as the scalar rotation).
+#[inline(always)]
+fn rotate<R: Real>(q: DQuat, v: R::V3) -> R::V3 {
+    let b = DVec3::new(q.x, q.y, q.z);
+    let (k, w2) = (R::splat(q.w * q.w - b.dot(b)), R::splat(q.w * 2.0));
+    let (bx, by, bz) = (R::splat(b.x), R::splat(b.y), R::splat(b.z));
+    let (x, y, z) = (v.x(), v.y(), v.z());
+    let t = (x * bx + y * by + z * bz) * R::splat(2.0);
+    let (cx, cy, cz) = (by * z - y * bz, bz * x - z * bx, bx * y - x * by);
+    R::V3::new(x * k + bx * t + cx * w2, y * k + by * t + cy * w2, z * k + bz * t + cz * w2)
+}
+
+/// The narrow phase of a box for the segments whose ends lie at `oa` and `ob`
+/// from its centre (world axes), `to_body` the inverse of its `orientation`:
+/// [`box_clearance`] of the segment in body axes, and its deepest point
+/// ([`box_deepest`]) as `s`, `phi`, the world normal and the depth's gradient
+/// length. One flight's segments in lanes: [`box_narrow_x4`].
+#[inline(always)]
+fn box_narrow<R: Real>(h: DVec3, to_body: DQuat, orientation: DQuat, oa: R::V3, ob: R::V3) -> (R, R, R, R::V3, R) {
+    let (pa, pb) = (rotate::<R>(to_body, oa), rotate::<R>(to_body, ob));
+    let d = pb - pa;
+    let clear = box_clearance::<R>(h, pa, d);
+    let (s, phi, g) = box_deepest::<R>(h, pa, d);
+    let gl = g.length();
+    (clear, s, phi, rotate::<R>(orientation, g / gl), gl)
+}
+
+/// [`box_narrow`] in four lanes, with AVX2 where the machine has it.
+#[multiversion::multiversion(targets("x86_64+avx2"))]
+fn box_narrow_x4(
+    h: DVec3,
+    to_body: DQuat,
+    orientation: DQuat,
+    oa: V3<F64x<4>>,
+    ob: V3<F64x<4>>,
+) -> (F64x<4>, F64x<4>, F64x<4>, V3<F64x<4>>, F64x<4>) {
+    box_narrow::<F64x<4>>(h, to_body, orientation, oa, ob)
 }
 
 /// What a candidate for the deepest point of a segment in a cylinder is.
@@ -785,7 +870,7 @@ impl TargetPose<'_> {
                 let (phi, n) = self.shape.distance(pa + d * s);
                 (s, phi, n)
             }
-            Shape::Box { half_extents } => box_deepest(half_extents, pa, d),
+            Shape::Box { half_extents } => box_deepest::<f64>(half_extents, pa, d),
             Shape::Cylinder { radius, half_length } => cylinder_deepest(radius, half_length, pa, d),
         }
     }
@@ -915,7 +1000,32 @@ impl TargetPose<'_> {
             list.turned += 2.0 * (q - q0).length().min((q + q0).length());
             list.orientation = q;
             let c = b.position;
-            for (w, &j) in list.clearance.iter_mut().zip(&list.segments) {
+            let turned = list.turned;
+            // A candidate's clearance and hit from its narrow phase.
+            let settle = |w: &mut Clearance,
+                          narrow: Narrow,
+                          (a, bn): (u32, u32),
+                          (oa, ob): (DVec3, DVec3),
+                          hits: &mut Vec<(u32, u32, Found)>| {
+                w.clear = match narrow {
+                    Narrow::Clear(phi) | Narrow::Deepest(Found::Solid(_, phi, _, _)) if phi > 0.0 => {
+                        phi - CLEARANCE_TOLERANCE
+                    }
+                    _ => 0.0,
+                };
+                if w.clear > 0.0 {
+                    (w.offset_a, w.offset_b) = (oa, ob);
+                    w.reach = oa.length().max(ob.length());
+                    w.turned = turned;
+                }
+                if let Narrow::Deepest(found) = narrow {
+                    hits.push((a, bn, found));
+                }
+            };
+            let boxed = matches!(self.shape, Shape::Box { .. });
+            let mut tests = std::mem::take(&mut out.tests);
+            tests.clear();
+            for (i, (w, &j)) in list.clearance.iter_mut().zip(&list.segments).enumerate() {
                 let (a, bn) = segments[j as usize];
                 let (xa, xb) = (position(a as usize), position(bn as usize));
                 let (oa, ob) = (xa - c, xb - c);
@@ -930,22 +1040,22 @@ impl TargetPose<'_> {
                     w.clear = 0.0;
                     continue;
                 }
-                let narrow = self.narrow(to_body, oa, ob, a == bn);
-                w.clear = match narrow {
-                    Narrow::Clear(phi) | Narrow::Deepest(Found::Solid(_, phi, _, _)) if phi > 0.0 => {
-                        phi - CLEARANCE_TOLERANCE
-                    }
-                    _ => 0.0,
-                };
-                if w.clear > 0.0 {
-                    (w.offset_a, w.offset_b) = (oa, ob);
-                    w.reach = oa.length().max(ob.length());
-                    w.turned = list.turned;
+                if boxed && a != bn {
+                    tests.push((i as u32, a, bn, oa, ob));
+                    continue;
                 }
-                if let Narrow::Deepest(found) = narrow {
-                    hits.push((a, bn, found));
+                let narrow = self.narrow(to_body, oa, ob, a == bn);
+                settle(w, narrow, (a, bn), (oa, ob), &mut hits);
+            }
+            // A box's narrow phase four segments at a time (box_narrow_x4), in the
+            // candidates' order.
+            for chunk in tests.chunks(4) {
+                let narrow = self.box_narrow_chunk(to_body, chunk);
+                for (&(i, a, bn, oa, ob), narrow) in chunk.iter().zip(narrow) {
+                    settle(&mut list.clearance[i as usize], narrow, (a, bn), (oa, ob), &mut hits);
                 }
             }
+            out.tests = tests;
         }
         // Then the lone nodes within the bounding sphere, in one stream (one call
         // of `add`, which the compiler then inlines).
@@ -981,14 +1091,12 @@ impl TargetPose<'_> {
     /// `to_body` the inverse of the body's orientation.
     #[inline]
     fn narrow(&self, to_body: DQuat, oa: DVec3, ob: DVec3, lone: bool) -> Narrow {
+        if let Shape::Box { half_extents } = *self.shape {
+            let (clear, s, phi, n, gl) = box_narrow::<f64>(half_extents, to_body, self.body.orientation, oa, ob);
+            return if clear > 0.0 { Narrow::Clear(clear) } else { Narrow::Deepest(Found::Solid(s, phi, n, gl)) };
+        }
         let (pa, pb) = (to_body * oa, to_body * ob);
         match *self.shape {
-            Shape::Box { half_extents } => {
-                let clear = box_clearance(half_extents, pa, pb - pa);
-                if clear > 0.0 {
-                    return Narrow::Clear(clear);
-                }
-            }
             Shape::Cylinder { .. } if !lone => {
                 // Lipschitz test: phi >= (phi_a + phi_b - l) / 2 along the segment.
                 let l = (pb - pa).length();
@@ -1002,6 +1110,26 @@ impl TargetPose<'_> {
         let (s, phi, g) = self.deepest(pa, pb);
         let gl = g.length();
         Narrow::Deepest(Found::Solid(s, phi, self.body.orientation * (g / gl), gl))
+    }
+
+    /// [`TargetPose::narrow`] of a box for up to four segments (not lone nodes),
+    /// `(index, a, b, offset of a, offset of b)`, in four lanes: the same bits.
+    fn box_narrow_chunk(&self, to_body: DQuat, chunk: &[(u32, u32, u32, DVec3, DVec3)]) -> [Narrow; 4] {
+        let Shape::Box { half_extents } = *self.shape else { unreachable!("a box's chunk") };
+        let lane = |k: usize| chunk[k.min(chunk.len() - 1)];
+        let ends = |end: fn(&(u32, u32, u32, DVec3, DVec3)) -> DVec3| {
+            let v = |k: usize| end(&lane(k));
+            V3::new(F64x::from_fn(|k| v(k).x), F64x::from_fn(|k| v(k).y), F64x::from_fn(|k| v(k).z))
+        };
+        let (oa, ob) = (ends(|t| t.3), ends(|t| t.4));
+        let (clear, s, phi, n, gl) = box_narrow_x4(half_extents, to_body, self.body.orientation, oa, ob);
+        std::array::from_fn(|k| {
+            if clear.lane(k) > 0.0 {
+                Narrow::Clear(clear.lane(k))
+            } else {
+                Narrow::Deepest(Found::Solid(s.lane(k), phi.lane(k), n.lane(k), gl.lane(k)))
+            }
+        })
     }
 }
 
@@ -1197,8 +1325,8 @@ mod tests {
         for n in 0..20_000 {
             let pa = point() * h * 2.5;
             let pb = if n % 10 == 0 { pa } else { point() * h * 2.5 };
-            let (_, phi, _) = box_deepest(h, pa, pb - pa);
-            let reject = box_clearance(h, pa, pb - pa) > 0.0;
+            let (_, phi, _) = box_deepest::<f64>(h, pa, pb - pa);
+            let reject = box_clearance::<f64>(h, pa, pb - pa) > 0.0;
             assert!(!reject || phi >= 0.0, "rejected a contact: {pa} {pb} phi {phi}");
             if phi >= 0.0 {
                 misses += 1;
@@ -1372,37 +1500,108 @@ mod tests {
         }
     }
 
-    /// The shortcuts of `box_deepest` (an end provably lowest; no flat minimum
-    /// without a zero d_i) return the bits of trying everything: 200,000 segments
-    /// across boxes, among them segments with one end or both inside, segments
-    /// parallel to a face or to an axis, and lone nodes. The test can fail: each
-    /// shortcut taken without its condition changes results here.
+    /// `box_deepest` in four lanes returns the bits of one lane: 200,000 segments
+    /// across boxes in body axes, among them segments with one end or both inside,
+    /// segments parallel to a face or to an axis (flat minima), and lone nodes.
+    /// The test can fail: a lane taking another branch than the scalar code
+    /// changes bits here.
     #[test]
-    fn box_shortcuts_return_the_bits_of_trying_everything() {
+    fn box_deepest_in_lanes_returns_the_bits_of_one_lane() {
         let mut rng = crate::rng::Rng::new(17);
-        let (mut ends, mut flats) = (0, 0);
-        for round in 0..200_000 {
+        let (mut ends, mut flats, mut ridges) = (0, 0, 0);
+        for _ in 0..50_000 {
             let mut u = || DVec3::new(rng.uniform_in(-1.0, 1.0), rng.uniform_in(-1.0, 1.0), rng.uniform_in(-1.0, 1.0));
             let h = u().abs() * 1.8 + DVec3::splat(0.2);
-            let (a, b) = (u(), u());
-            let (pa, mut pb) = box_segment(h, (round % 4) as u8, a, b);
-            match round % 9 {
-                4 => pb.x = pa.x,
-                5 => (pb.x, pb.y) = (pa.x, pa.y),
-                6 => pb = pa,
-                _ => {}
+            let segments: [(DVec3, DVec3); 4] = std::array::from_fn(|k| {
+                let (a, b) = (u(), u());
+                let (pa, mut pb) = box_segment(h, k as u8, a, b);
+                match (a.x * 1e6) as i64 % 5 {
+                    1 => pb.x = pa.x,
+                    2 => (pb.x, pb.y) = (pa.x, pa.y),
+                    3 => pb = pa,
+                    _ => {}
+                }
+                (pa, pb - pa)
+            });
+            let lanes = |f: fn(&(DVec3, DVec3)) -> DVec3| {
+                let v = |k: usize| f(&segments[k]);
+                V3::new(F64x::<4>::from_fn(|k| v(k).x), F64x::from_fn(|k| v(k).y), F64x::from_fn(|k| v(k).z))
+            };
+            let (s, phi, g) = box_deepest::<F64x<4>>(h, lanes(|t| t.0), lanes(|t| t.1));
+            for (k, &(pa, d)) in segments.iter().enumerate() {
+                let one = box_deepest::<f64>(h, pa, d);
+                let bits =
+                    |(s, phi, g): (f64, f64, DVec3)| (s.to_bits(), phi.to_bits(), g.to_array().map(f64::to_bits));
+                assert_eq!(bits((s.lane(k), phi.lane(k), g.lane(k))), bits(one), "h {h}, pa {pa}, d {d}");
+                let (s, phi, g) = one;
+                ends += (phi < 0.0 && (s == 0.0 || s == 1.0)) as usize;
+                flats += (phi < 0.0 && d.to_array().contains(&0.0) && g.length() == 1.0 && s > 0.0 && s < 1.0) as usize;
+                ridges += (phi < 0.0 && g.length() < 1.0) as usize;
             }
-            let d = pb - pa;
-            let fast = box_deepest_with(h, pa, d, true);
-            let full = box_deepest_with(h, pa, d, false);
-            let bits = |(s, phi, g): (f64, f64, DVec3)| (s.to_bits(), phi.to_bits(), g.to_array().map(f64::to_bits));
-            assert_eq!(bits(fast), bits(full), "h {h}, pa {pa}, d {d}");
-            ends += (fast.1 < 0.0 && (fast.0 == 0.0 || fast.0 == 1.0)) as usize;
-            flats +=
-                (fast.1 < 0.0 && d.to_array().contains(&0.0) && fast.2.length() == 1.0 && fast.0 > 0.0 && fast.0 < 1.0)
-                    as usize;
         }
-        assert!(ends > 10_000 && flats > 1_000, "{ends} deepest at an end, {flats} flat");
+        assert!(
+            ends > 10_000 && flats > 1_000 && ridges > 10_000,
+            "{ends} at an end, {flats} flat, {ridges} on a ridge"
+        );
+    }
+
+    /// The box's narrow phase in four lanes returns the bits of the scalar one:
+    /// 400,000 segments against turned boxes, among them segments with one end or
+    /// both inside, segments parallel to a face or to an axis in body axes (the
+    /// scalar path), and short ones near a corner. A miss is its `phi` alone (its
+    /// point is not used). The test can fail: a lane computed in another order
+    /// than the scalar code changes bits here.
+    #[test]
+    fn box_narrow_in_lanes_returns_the_bits_of_the_scalar_one() {
+        let mut rng = crate::rng::Rng::new(29);
+        let (mut inside, mut clear, mut ridges) = (0, 0, 0);
+        let mass = MassProperties { mass: 1.0, inertia: DVec3::ONE };
+        for round in 0..100_000 {
+            let mut u = || DVec3::new(rng.uniform_in(-1.0, 1.0), rng.uniform_in(-1.0, 1.0), rng.uniform_in(-1.0, 1.0));
+            let h = u().abs() * 1.8 + DVec3::splat(0.2);
+            let q = DQuat::from_scaled_axis(u() * 3.0).normalize();
+            let shape = Shape::Box { half_extents: h };
+            let body = RigidBody { position: u(), velocity: DVec3::ZERO, orientation: q, momentum_body: DVec3::ZERO };
+            let pose = TargetPose { shape: &shape, mass: &mass, fixed: false, body: &body };
+            let to_body = q.inverse();
+            let chunk: Vec<(u32, u32, u32, DVec3, DVec3)> = (0..4)
+                .map(|k| {
+                    let (a, b) = (u(), u());
+                    let (pa, mut pb) = box_segment(h, ((round + k) % 4) as u8, a, b);
+                    match (round + k) % 11 {
+                        4 => pb.x = pa.x,
+                        5 => (pb.x, pb.y) = (pa.x, pa.y),
+                        6 => pb = pa + (pb - pa) * 1e-3,
+                        _ => {}
+                    }
+                    // Offsets from the centre in world axes.
+                    (k as u32, 0, 1, q * pa, q * pb)
+                })
+                .collect();
+            let lanes = pose.box_narrow_chunk(to_body, &chunk);
+            for (t, lane) in chunk.iter().zip(lanes) {
+                let scalar = pose.narrow(to_body, t.3, t.4, false);
+                let bits = |n: Narrow| match n {
+                    Narrow::Clear(x) => (0, x.to_bits(), None),
+                    Narrow::Deepest(Found::Solid(s, phi, n, gl)) => {
+                        let point = (phi < 0.0).then_some((s.to_bits(), n.to_array().map(f64::to_bits), gl.to_bits()));
+                        (1, phi.to_bits(), point)
+                    }
+                    Narrow::Deepest(Found::Sphere(..)) => unreachable!("a box"),
+                };
+                let (b0, b1) = (bits(lane), bits(scalar));
+                assert_eq!(b0, b1, "h {h}, q {q}, ends {} {}", t.3, t.4);
+                clear += (b0.0 == 0) as usize;
+                if let Narrow::Deepest(Found::Solid(s, phi, _, gl)) = scalar {
+                    inside += (phi < 0.0) as usize;
+                    ridges += (phi < 0.0 && gl < 1.0 && s > 0.0 && s < 1.0) as usize;
+                }
+            }
+        }
+        assert!(
+            inside > 100_000 && clear > 50_000 && ridges > 20_000,
+            "{inside} inside, {clear} clear, {ridges} on a ridge"
+        );
     }
 
     proptest! {
@@ -1420,7 +1619,7 @@ mod tests {
             t in unit_cube(),
         ) {
             let (pa, pb) = box_segment(h, kind, u, w);
-            check_deepest(&Shape::Box { half_extents: h }, pa, pb - pa, box_deepest(h, pa, pb - pa), t)?;
+            check_deepest(&Shape::Box { half_extents: h }, pa, pb - pa, box_deepest::<f64>(h, pa, pb - pa), t)?;
         }
 
         /// Bound: the same for a cylinder (radius and half length 0.2 to 2 m),
