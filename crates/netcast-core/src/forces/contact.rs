@@ -427,6 +427,11 @@ struct Clearance {
     reach: f64,
     /// [`Candidates::turned`] then.
     turned: f64,
+    /// The farthest any node had moved relative to the centre since the list was
+    /// built, then, m (so that no end has moved more than this and the current
+    /// farthest since its test: it is skipped without looking at its ends while
+    /// that sum is within its clearance).
+    moved: f64,
 }
 
 /// A segment's deepest point as the contact law takes it.
@@ -913,14 +918,28 @@ impl TargetPose<'_> {
         let margin = BROAD_MARGIN * r;
         let shift = b.position - list.centre;
         let limit = 0.25 * margin * margin;
+        // The farthest any node has moved relative to the centre since the list was
+        // built (squared; every node, without a branch: NaN counts as too far).
+        let farthest = segment_nodes
+            .iter()
+            .zip(&list.nodes)
+            .map(|(&i, &x0)| (position(i as usize) - x0 - shift).length_squared())
+            .fold(0.0f64, |m, d| {
+                if d <= m {
+                    m
+                } else if d > m {
+                    d
+                } else {
+                    f64::INFINITY
+                }
+            });
         let valid = list.radius == r
             && list.shape == Some(*self.shape)
             && list.count == segments.len()
             && list.nodes.len() == segment_nodes.len()
-            && segment_nodes
-                .iter()
-                .zip(&list.nodes)
-                .all(|(&i, &x0)| (position(i as usize) - x0 - shift).length_squared() <= limit);
+            && farthest <= limit;
+        // Since the list was built, now (nothing, when it is built again below).
+        let farthest = if valid { farthest.sqrt() } else { 0.0 };
         if !valid {
             let far = (r + margin) * (r + margin);
             list.segments.clear();
@@ -1016,7 +1035,7 @@ impl TargetPose<'_> {
                 if w.clear > 0.0 {
                     (w.offset_a, w.offset_b) = (oa, ob);
                     w.reach = oa.length().max(ob.length());
-                    w.turned = turned;
+                    (w.turned, w.moved) = (turned, farthest);
                 }
                 if let Narrow::Deepest(found) = narrow {
                     hits.push((a, bn, found));
@@ -1026,11 +1045,17 @@ impl TargetPose<'_> {
             let mut tests = std::mem::take(&mut out.tests);
             tests.clear();
             for (i, (w, &j)) in list.clearance.iter_mut().zip(&list.segments).enumerate() {
+                // An end has moved no more than `farthest + w.moved` since the
+                // candidate's test (both relative to the centre when the list was
+                // built): within its budget it is skipped without its ends.
+                let budget = w.clear - (list.turned - w.turned) * w.reach;
+                if w.clear > 0.0 && budget > 0.0 && farthest + w.moved < budget {
+                    continue;
+                }
                 let (a, bn) = segments[j as usize];
                 let (xa, xb) = (position(a as usize), position(bn as usize));
                 let (oa, ob) = (xa - c, xb - c);
                 if w.clear > 0.0 {
-                    let budget = w.clear - (list.turned - w.turned) * w.reach;
                     let moved = (oa - w.offset_a).length_squared().max((ob - w.offset_b).length_squared());
                     if budget > 0.0 && moved < budget * budget {
                         continue; // it cannot have reached the target
