@@ -389,7 +389,10 @@ const CLEARANCE_TOLERANCE: f64 = 1e-9;
 /// A candidate is then skipped while
 /// `max(|o_a - o_aj|, |o_b - o_bj|) < phi_j - (turned - turned_j) max(|o_aj|, |o_bj|)`,
 /// with `phi_j` less [`CLEARANCE_TOLERANCE`]: the pass's result is exactly that
-/// of testing it.
+/// of testing it. Before its ends are read, `|o - o_j| <= F + F_j` bounds that
+/// motion, `F` the farthest any node has moved relative to the centre since the
+/// list was built (the list's own check finds it) and `F_j` that farthest at the
+/// test (`Clearance::moved`): within the budget, the candidate is skipped so.
 #[derive(Clone, Debug, Default)]
 struct Candidates {
     /// Indices into the segments, in order.
