@@ -923,19 +923,7 @@ impl TargetPose<'_> {
         let limit = 0.25 * margin * margin;
         // The farthest any node has moved relative to the centre since the list was
         // built (squared; every node, without a branch: NaN counts as too far).
-        let farthest = segment_nodes
-            .iter()
-            .zip(&list.nodes)
-            .map(|(&i, &x0)| (position(i as usize) - x0 - shift).length_squared())
-            .fold(0.0f64, |m, d| {
-                if d <= m {
-                    m
-                } else if d > m {
-                    d
-                } else {
-                    f64::INFINITY
-                }
-            });
+        let farthest = farthest_squared(segment_nodes, &list.nodes, &position, shift);
         let valid = list.radius == r
             && list.shape == Some(*self.shape)
             && list.count == segments.len()
@@ -1192,6 +1180,37 @@ fn nearest_within(xa: DVec3, xb: DVec3, centre: DVec3, r: f64) -> Option<(f64, D
     (q.length_squared() < r * r).then_some((s, q))
 }
 
+/// The largest of `|x_i - x0_i - shift|^2` over the nodes `nodes` (positions by
+/// `position`) and their positions `x0` when the list was built, m^2; infinite
+/// when one is NaN. Four running maxima and a running sum (NaN if any term is)
+/// keep the loop free of branches and of one long chain of dependent selects;
+/// the maximum is exact, so the order does not change it.
+#[inline]
+fn farthest_squared(nodes: &[u32], x0: &[DVec3], position: impl Fn(usize) -> DVec3, shift: DVec3) -> f64 {
+    let d = |i: u32, x0: DVec3| (position(i as usize) - x0 - shift).length_squared();
+    let (mut m, mut sum) = ([0.0f64; 4], [0.0f64; 4]);
+    let (heads, tails) = (nodes.chunks_exact(4), x0.chunks_exact(4));
+    let (rest, rest0) = (heads.remainder(), tails.remainder());
+    for (i, x) in heads.zip(tails) {
+        for k in 0..4 {
+            let dk = d(i[k], x[k]);
+            m[k] = if dk > m[k] { dk } else { m[k] };
+            sum[k] += dk;
+        }
+    }
+    for (k, (&i, &x)) in rest.iter().zip(rest0).enumerate() {
+        let dk = d(i, x);
+        m[k] = if dk > m[k] { dk } else { m[k] };
+        sum[k] += dk;
+    }
+    let largest = m[0].max(m[1]).max(m[2].max(m[3]));
+    if (sum[0] + sum[1] + sum[2] + sum[3]).is_nan() {
+        f64::INFINITY
+    } else {
+        largest
+    }
+}
+
 /// The `candidates` (indices into `segments`) that come within `radius` of
 /// `centre`, a sphere's, into `hits` with their point nearest the centre
 /// ([`nearest_within`]). A loop of its own, apart from the contacts' arithmetic.
@@ -1365,6 +1384,42 @@ mod tests {
         }
         assert!(hits > 1000 && misses > 1000, "{hits} hits, {misses} misses");
         assert!(rejected * 2 > misses, "rejected {rejected} of {misses} misses");
+    }
+
+    /// The list's check finds the largest squared motion (exact, in any order), at
+    /// every remainder of its chunks of four, and infinity for a NaN anywhere.
+    #[test]
+    fn farthest_motion_is_the_largest_and_infinite_for_nan() {
+        // Every count of nodes up to 10 (each remainder of the chunks of 4), the
+        // largest squared motion at each place, and a NaN at each place.
+        let shift = DVec3::new(0.1, -0.2, 0.3);
+        for n in 0..=10usize {
+            let nodes: Vec<u32> = (0..n as u32).rev().collect();
+            let x0: Vec<DVec3> = (0..n).map(|k| DVec3::new(k as f64, 0.5 * k as f64, -1.0)).collect();
+            for big in 0..n.max(1) {
+                let moved = |i: usize| {
+                    DVec3::splat(if i == nodes.get(big).map_or(usize::MAX, |&b| b as usize) {
+                        2.0
+                    } else {
+                        0.01 * i as f64
+                    })
+                };
+                let x: Vec<DVec3> = (0..n)
+                    .map(|i| x0[nodes.iter().position(|&j| j as usize == i).unwrap()] + shift + moved(i))
+                    .collect();
+                let brute = nodes
+                    .iter()
+                    .zip(&x0)
+                    .map(|(&i, &p)| (x[i as usize] - p - shift).length_squared())
+                    .fold(0.0, f64::max);
+                assert_eq!(farthest_squared(&nodes, &x0, |i| x[i], shift), brute);
+                if n > 0 {
+                    let mut y = x.clone();
+                    y[nodes[big] as usize].y = f64::NAN;
+                    assert_eq!(farthest_squared(&nodes, &x0, |i| y[i], shift), f64::INFINITY);
+                }
+            }
+        }
     }
 
     /// The marks count each node once, across many counts with one scratch, as a
