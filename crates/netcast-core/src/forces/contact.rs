@@ -1182,7 +1182,8 @@ fn nearest_within(xa: DVec3, xb: DVec3, centre: DVec3, r: f64) -> Option<(f64, D
 
 /// The largest of `|x_i - x0_i - shift|^2` over the nodes `nodes` (positions by
 /// `position`) and their positions `x0` when the list was built, m^2; infinite
-/// when one is NaN. Four running maxima and a running sum (NaN if any term is)
+/// when one is NaN. Meaningful only when `x0` is as long as `nodes` (else the
+/// caller builds the list again and does not use it). Four running maxima and a running sum (NaN if any term is)
 /// keep the loop free of branches and of one long chain of dependent selects;
 /// the maximum is exact, so the order does not change it.
 #[inline]
