@@ -1392,34 +1392,26 @@ mod tests {
     #[test]
     fn farthest_motion_is_the_largest_and_infinite_for_nan() {
         // Every count of nodes up to 10 (each remainder of the chunks of 4), the
-        // largest squared motion at each place, and a NaN at each place.
+        // nodes in reverse order, the largest motion at each place in turn, then
+        // a NaN there.
         let shift = DVec3::new(0.1, -0.2, 0.3);
         for n in 0..=10usize {
             let nodes: Vec<u32> = (0..n as u32).rev().collect();
             let x0: Vec<DVec3> = (0..n).map(|k| DVec3::new(k as f64, 0.5 * k as f64, -1.0)).collect();
-            for big in 0..n.max(1) {
-                let moved = |i: usize| {
-                    DVec3::splat(if i == nodes.get(big).map_or(usize::MAX, |&b| b as usize) {
-                        2.0
-                    } else {
-                        0.01 * i as f64
-                    })
-                };
-                let x: Vec<DVec3> = (0..n)
-                    .map(|i| x0[nodes.iter().position(|&j| j as usize == i).unwrap()] + shift + moved(i))
-                    .collect();
-                let brute = nodes
-                    .iter()
-                    .zip(&x0)
-                    .map(|(&i, &p)| (x[i as usize] - p - shift).length_squared())
-                    .fold(0.0, f64::max);
-                assert_eq!(farthest_squared(&nodes, &x0, |i| x[i], shift), brute);
-                if n > 0 {
-                    let mut y = x.clone();
-                    y[nodes[big] as usize].y = f64::NAN;
-                    assert_eq!(farthest_squared(&nodes, &x0, |i| y[i], shift), f64::INFINITY);
+            for big in 0..n {
+                // Node `nodes[k]` moves by `motion(k)` from `x0[k]`.
+                let motion = |k: usize| DVec3::splat(if k == big { 2.0 } else { 0.01 * k as f64 });
+                let mut x = vec![DVec3::ZERO; n];
+                for (k, &i) in nodes.iter().enumerate() {
+                    x[i as usize] = x0[k] + shift + motion(k);
                 }
+                let brute = (0..n).map(|k| (x[nodes[k] as usize] - x0[k] - shift).length_squared()).fold(0.0, f64::max);
+                assert_eq!(farthest_squared(&nodes, &x0, |i| x[i], shift), brute);
+                x[nodes[big] as usize].y = f64::NAN;
+                assert_eq!(farthest_squared(&nodes, &x0, |i| x[i], shift), f64::INFINITY);
             }
+            // No motion at all: nothing has moved.
+            assert_eq!(farthest_squared(&nodes, &x0, |i| x0[n - 1 - i], DVec3::ZERO), 0.0);
         }
     }
 
