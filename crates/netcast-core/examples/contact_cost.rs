@@ -1,14 +1,21 @@
 //! The cost of the target's contact within a step (docs/performance.md, "Contact").
 //!
-//! Flies `scenarios/capture-sphere.toml` (the reference net) and, at a time before
-//! the catch (the broad phase alone) and at times during it, measures 41 rounds
-//! of 200 steps and of 200 contact passes
-//! (`TargetPose::contacts`, the whole of the contact's work in a force
-//! evaluation) at the same state. With `--whole-flight` it measures every 0.1 s
-//! from 0.1 s to 4.9 s instead, and ends with the whole flight's share (the sum of
-//! the passes over the sum of the steps, the samples equally spaced in time) and
-//! the largest. With `contact.interval` = m the contact's cost per step is a
-//! pass over m.
+//! Flies `scenarios/capture-sphere.toml` (the reference net) and times every step
+//! and, after it, a second contact pass (`TargetPose::contacts`, the whole of
+//! the contact's work in a force evaluation) at the positions, velocities and
+//! target pose the step ended with, into a set of its own that has seen every
+//! state of the flight in turn: its broad phase (the candidate list and the
+//! clearances) wakes and sleeps as the flight's own does. A pass repeated at one
+//! state instead finds every clear segment still asleep, and gave the tumbling
+//! box 3 to 5 points less than a clock read around the flight's own passes.
+//!
+//! The step's time includes its own pass, so the share is that of the contact in
+//! a step. Each row is one 0.1 s of the flight (summed over its steps); the
+//! default prints the rows at 0.5, 1.2, 2.5 and 3.6 s (before the catch: the
+//! broad phase alone; then during it), `--whole-flight` every row from 0.1 s to
+//! 4.9 s and then the whole flight's share (the sum of the passes over the sum
+//! of the steps) and the largest row's. With `contact.interval` = m the
+//! flight's pass comes every m steps, and so does the second one.
 //!
 //! A scenario file given as an argument (`*.toml`) is flown instead.
 //!
@@ -20,40 +27,30 @@ use netcast_core::forces::contact::{ContactSet, TargetPose};
 use netcast_core::{Scenario, Simulation};
 use std::time::Instant;
 
-fn median(mut v: Vec<f64>) -> f64 {
-    v.sort_by(f64::total_cmp);
-    v[v.len() / 2]
-}
-
 fn main() {
     let default = concat!(env!("CARGO_MANIFEST_DIR"), "/../../scenarios/capture-sphere.toml").to_string();
     let path = std::env::args().skip(1).find(|a| a.ends_with(".toml")).unwrap_or(default);
     let s: Scenario = toml::from_str(&std::fs::read_to_string(&path).unwrap()).unwrap();
-    let mut sim = Simulation::new(&s).unwrap();
-    let n = 200;
-    println!("time s  contacts  step us  contact us a step  contact share");
     let whole = std::env::args().any(|a| a == "--whole-flight");
-    let times: Vec<f64> = if whole { (1..=49).map(|i| i as f64 * 0.1).collect() } else { vec![0.5, 1.2, 2.5, 3.6] };
+    let mut sim = Simulation::new(&s).unwrap();
+    let interval = u64::from(sim.model().target.as_ref().expect("a scenario with a target").interval);
+    println!("time s  contacts  step us  contact us a step  contact share");
+    let shown = |row: u32| whole || [5, 12, 25, 36].contains(&row);
+    let mut set = ContactSet::default();
     let (mut step_sum, mut pass_sum, mut largest) = (0.0, 0.0, 0.0f64);
-    for t in times {
-        while sim.state().time < t {
+    let mut steps_taken = 0u64;
+    for row in 1..=49u32 {
+        let end = f64::from(row) * 0.1;
+        let (mut step, mut pass, mut count) = (0.0, 0.0, 0u64);
+        while sim.state().time < end {
+            let start = Instant::now();
             sim.step().unwrap();
-        }
-        // Rounds of steps and of contact passes, interleaved, so that a change of
-        // the machine's load falls on both; the share is the median of the rounds'.
-        let (mut steps, mut passes, mut shares) = (Vec::new(), Vec::new(), Vec::new());
-        let mut set = ContactSet::default();
-        for _ in 0..41 {
-            let start = Instant::now();
-            for _ in 0..n {
-                sim.step().unwrap();
-            }
-            let step = start.elapsed().as_secs_f64() / n as f64;
-            let (model, st) = (sim.model(), sim.state());
-            let t = model.target.as_ref().unwrap();
-            let pose = TargetPose { shape: &t.shape, mass: &t.mass, fixed: t.fixed, body: &st.target[0].trial };
-            let start = Instant::now();
-            for _ in 0..n {
+            let stepped = Instant::now();
+            steps_taken += 1;
+            if steps_taken.is_multiple_of(interval) {
+                let (model, st) = (sim.model(), sim.state());
+                let t = model.target.as_ref().unwrap();
+                let pose = TargetPose { shape: &t.shape, mass: &t.mass, fixed: t.fixed, body: &st.target[0].trial };
                 pose.contacts(
                     &t.law,
                     &t.segments,
@@ -64,25 +61,25 @@ fn main() {
                     |i| st.inverse_mass[i],
                     &mut set,
                 );
+                pass += stepped.elapsed().as_secs_f64();
             }
-            // A contact evaluated every m steps (contact.interval) costs a pass
-            // every m steps.
-            let pass = start.elapsed().as_secs_f64() / n as f64 / f64::from(t.interval);
-            steps.push(step);
-            passes.push(pass);
-            shares.push(pass / step);
+            step += (stepped - start).as_secs_f64();
+            count += 1;
         }
-        let (step, pass) = (median(steps), median(passes));
-        let share = median(shares);
-        (step_sum, pass_sum, largest) = (step_sum + step, pass_sum + pass, largest.max(share));
-        println!(
-            "{:6.2}  {:8}  {:7.2}  {:17.2}  {:12.1} %",
-            sim.state().time,
-            set.points.len(),
-            step * 1e6,
-            pass * 1e6,
-            100.0 * share
-        );
+        if row == 1 {
+            continue; // the first row holds the start-up
+        }
+        (step_sum, pass_sum, largest) = (step_sum + step, pass_sum + pass, largest.max(pass / step));
+        if shown(row) {
+            println!(
+                "{:6.2}  {:8}  {:7.2}  {:17.2}  {:12.1} %",
+                sim.state().time,
+                set.points.len(),
+                step / count as f64 * 1e6,
+                pass / count as f64 * 1e6,
+                100.0 * pass / step
+            );
+        }
     }
     if whole {
         println!(
