@@ -888,14 +888,15 @@ impl TargetPose<'_> {
     /// masses (1/kg, 0 = fixed) by node index, the lone nodes (no segment) after.
     /// Only the segments of the broad phase's list are looked at (those within
     /// `(1 + BROAD_MARGIN) r` of the centre when it was made; it is made again
-    /// once a node has moved `BROAD_MARGIN r / 2` relative to the centre). Of
-    /// those, segments away from the target are skipped by two tests against its
-    /// bounding sphere that need no square root: the segment's own bounding
-    /// sphere, then its distance from the centre. A box or a cylinder then skips
-    /// the segments whose clearance at their last test the ends have not yet
-    /// used up (`Candidates`), and tests the rest: its face planes (a box), a
-    /// Lipschitz bound (a cylinder), then the deepest point. The result is that of
-    /// testing every segment.
+    /// once a node has moved `BROAD_MARGIN r / 2` relative to the centre). For a
+    /// sphere, those away from it are skipped by two tests against it that need
+    /// no square root: the segment's own bounding sphere, then its distance from
+    /// the centre. A box or a cylinder skips the segments whose clearance at
+    /// their last test the ends have not yet used up (`Candidates`), and tests the
+    /// rest: its face planes (a box), a Lipschitz bound (a cylinder), then the
+    /// deepest point; a segment found clear keeps that clearance, whether it lies
+    /// inside the bounding sphere or not. The result is that of testing every
+    /// segment.
     #[allow(clippy::too_many_arguments)]
     pub fn contacts(
         &self,
@@ -1052,10 +1053,10 @@ impl TargetPose<'_> {
                         continue; // it cannot have reached the target
                     }
                 }
-                if nearest_within(xa, xb, c, r).is_none() {
-                    w.clear = 0.0;
-                    continue;
-                }
+                // No bounding-sphere test: the narrow phase's clearance (a positive
+                // `phi`, or a lower bound of it) also rejects a segment outside the
+                // sphere, and keeps it asleep while its ends cannot have crossed that
+                // clearance, which is mostly larger than the sphere's.
                 if boxed && a != bn {
                     tests.push((i as u32, a, bn, oa, ob));
                     continue;
@@ -1335,10 +1336,36 @@ mod tests {
                 tests += kept.candidates.segments.len();
                 skipped += before;
             }
-            assert!(contacts > 100_000, "{shape:?}: {contacts} contacts");
             assert!(contacts > 100_000, "{shape:?} spin {spin}: {contacts} contacts");
             assert!(3 * skipped > tests, "{shape:?} spin {spin}: {skipped} of {tests} candidates with a clearance");
         }
+    }
+
+    /// A segment in the candidate list but outside the bounding sphere keeps the
+    /// box's clearance (its `phi`, 0.5 m here, less the tolerance), so that it
+    /// sleeps like any other clear segment, where a bounding-sphere test alone
+    /// would leave it none and read its ends at every pass.
+    #[test]
+    fn a_segment_outside_the_bounding_sphere_keeps_its_clearance() {
+        let law = ContactLaw { stiffness: 1000.0, damping_ratio: 0.5, friction: 0.3 };
+        let mass = MassProperties { mass: 400.0, inertia: DVec3::new(100.0, 150.0, 200.0) };
+        let shape = Shape::Box { half_extents: DVec3::new(1.0, 0.8, 0.6) };
+        let body = RigidBody {
+            position: DVec3::ZERO,
+            velocity: DVec3::ZERO,
+            orientation: DQuat::IDENTITY,
+            momentum_body: DVec3::ZERO,
+        };
+        let pose = TargetPose { shape: &shape, mass: &mass, fixed: false, body: &body };
+        // 1.5 m from the centre: outside the bounding radius sqrt(2) m, inside the
+        // list's 1.1 sqrt(2) = 1.556 m.
+        let x = [DVec3::new(1.5, -0.1, 0.0), DVec3::new(1.5, 0.1, 0.0)];
+        let mut set = ContactSet::default();
+        pose.contacts(&law, &[(0, 1)], &[0, 1], &[], |i| x[i], |_| DVec3::ZERO, |_| 1.0, &mut set);
+        assert!(set.points.is_empty());
+        assert_eq!(set.candidates.segments, [0], "the segment is a candidate");
+        let clear = set.candidates.clearance[0].clear;
+        assert!((clear - (0.5 - CLEARANCE_TOLERANCE)).abs() < 1e-12, "clearance {clear} m");
     }
 
     /// A set's clearances hold for the shape they were found for alone: a segment
