@@ -1026,11 +1026,16 @@ impl TargetPose<'_> {
                 };
                 if w.clear > 0.0 {
                     (w.offset_a, w.offset_b) = (oa, ob);
-                    w.reach = oa.length().max(ob.length());
+                    // The larger length: the square root of the larger square (the
+                    // same bits, as the root is monotone and correctly rounded).
+                    w.reach = oa.length_squared().max(ob.length_squared()).sqrt();
                     (w.turned, w.moved) = (turned, farthest);
                 }
-                if let Narrow::Deepest(found) = narrow {
-                    hits.push((a, bn, found));
+                // Only a point inside reaches the law (`add` takes no other).
+                if let Narrow::Deepest(found @ Found::Solid(_, phi, _, _)) = narrow {
+                    if phi < 0.0 {
+                        hits.push((a, bn, found));
+                    }
                 }
             };
             let boxed = matches!(self.shape, Shape::Box { .. });
