@@ -762,7 +762,11 @@ impl<R: Real> Simulation<R> {
                 c.first_contact = Some(self.state.time);
             }
             c.max_force = c.max_force.max(tf.contact.body_force.total().length());
-            c.max_nodes = c.max_nodes.max(tf.contact.nodes_with(&mut c.scratch));
+            // n points touch at most 2 n nodes: they are counted only where that
+            // could raise the largest count.
+            if 2 * tf.contact.points.len() > c.max_nodes {
+                c.max_nodes = c.max_nodes.max(tf.contact.nodes_with(&mut c.scratch));
+            }
         }
     }
 
