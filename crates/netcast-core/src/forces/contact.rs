@@ -331,6 +331,8 @@ pub struct ContactSet {
     /// The box's candidates that reach its narrow phase in a pass: their index in
     /// the list, nodes and ends' offsets from the centre (scratch).
     tests: Vec<(u32, u32, u32, DVec3, DVec3)>,
+    /// The candidates of a pass that the quick test leaves awake (scratch).
+    awake: Vec<u32>,
 }
 
 impl Clone for ContactSet {
@@ -392,7 +394,8 @@ const CLEARANCE_TOLERANCE: f64 = 1e-9;
 /// of testing it. Before its ends are read, `|o - o_j| <= F + F_j` bounds that
 /// motion, `F` the farthest any node has moved relative to the centre since the
 /// list was built (the list's own check finds it) and `F_j` that farthest at the
-/// test (`Clearance::moved`): within the budget, the candidate is skipped so.
+/// test (`Clearance::moved`): within the budget, the candidate is skipped so
+/// (by one scan of two arrays, `Clearance::wake`).
 #[derive(Clone, Debug, Default)]
 struct Candidates {
     /// Indices into the segments, in order.
@@ -409,6 +412,12 @@ struct Candidates {
     shape: Option<Shape>,
     /// Each candidate's clearance at its last test (a box or a cylinder).
     clearance: Vec<Clearance>,
+    /// Each candidate's quick test apart, as two arrays that one loop scans:
+    /// it sleeps while `F + turned reach < wake` (`F` the farthest any node has
+    /// moved since the list was built), [`Clearance::wake`].
+    wake: Vec<f64>,
+    /// See `wake`: [`Clearance::reach`] (0 where there is no clearance), m.
+    reach: Vec<f64>,
     /// The target's orientation at the last pass.
     orientation: DQuat,
     /// The bound on the body's turning since the list was built (the sum of
@@ -435,6 +444,23 @@ struct Clearance {
     /// farthest since its test: it is skipped without looking at its ends while
     /// that sum is within its clearance).
     moved: f64,
+}
+
+impl Clearance {
+    /// The quick test's constant and its reach: the candidate cannot have reached
+    /// the target while `F + turned reach < wake`, with
+    /// `wake = clear - moved + turned_j reach` (`-inf` without a clearance). That
+    /// is `F + moved < clear - (turned - turned_j) reach`, an end's motion within
+    /// the clearance, rearranged so that the scan reads two numbers a candidate;
+    /// the rearrangement moves the rounding by some 1e-15 m at a net's sizes,
+    /// well inside [`CLEARANCE_TOLERANCE`].
+    fn wake(&self) -> (f64, f64) {
+        if self.clear > 0.0 {
+            (self.clear - self.moved + self.turned * self.reach, self.reach)
+        } else {
+            (f64::NEG_INFINITY, 0.0)
+        }
+    }
 }
 
 /// A segment's deepest point as the contact law takes it.
@@ -947,6 +973,10 @@ impl TargetPose<'_> {
             list.nodes.extend(segment_nodes.iter().map(|&i| position(i as usize)));
             list.clearance.clear();
             list.clearance.resize(list.segments.len(), Clearance::default());
+            list.wake.clear();
+            list.wake.resize(list.segments.len(), f64::NEG_INFINITY);
+            list.reach.clear();
+            list.reach.resize(list.segments.len(), 0.0);
             (list.orientation, list.turned) = (b.orientation, 0.0);
             (list.centre, list.radius, list.count) = (b.position, r, segments.len());
             list.shape = Some(*self.shape);
@@ -1041,14 +1071,24 @@ impl TargetPose<'_> {
             let boxed = matches!(self.shape, Shape::Box { .. });
             let mut tests = std::mem::take(&mut out.tests);
             tests.clear();
-            for (i, (w, &j)) in list.clearance.iter_mut().zip(&list.segments).enumerate() {
-                // An end has moved no more than `farthest + w.moved` since the
-                // candidate's test (both relative to the centre when the list was
-                // built): within its budget it is skipped without its ends.
-                let budget = w.clear - (list.turned - w.turned) * w.reach;
-                if w.clear > 0.0 && budget > 0.0 && farthest + w.moved < budget {
-                    continue;
-                }
+            // An end has moved no more than `farthest + w.moved` since the
+            // candidate's test (both relative to the centre when the list was
+            // built): within its budget it is skipped without its ends. One scan
+            // of two arrays (`Clearance::wake`), without a branch, leaves the
+            // others' indices.
+            let mut awake = std::mem::take(&mut out.awake);
+            awake.clear();
+            awake.resize(list.segments.len(), 0);
+            let mut woken = 0;
+            for (i, (&wake, &reach)) in list.wake.iter().zip(&list.reach).enumerate() {
+                awake[woken] = i as u32;
+                let asleep = farthest + turned * reach < wake; // false for a NaN: awake
+                woken += usize::from(!asleep);
+            }
+            awake.truncate(woken);
+            for &i in &awake {
+                let (w, j) = (&mut list.clearance[i as usize], list.segments[i as usize]);
+                let budget = w.clear - (turned - w.turned) * w.reach;
                 let (a, bn) = segments[j as usize];
                 let (xa, xb) = (position(a as usize), position(bn as usize));
                 let (oa, ob) = (xa - c, xb - c);
@@ -1063,18 +1103,22 @@ impl TargetPose<'_> {
                 // sphere, and keeps it asleep while its ends cannot have crossed that
                 // clearance, which is mostly larger than the sphere's.
                 if boxed && a != bn {
-                    tests.push((i as u32, a, bn, oa, ob));
+                    tests.push((i, a, bn, oa, ob));
                     continue;
                 }
                 let narrow = self.narrow(to_body, oa, ob, a == bn);
                 settle(w, narrow, (a, bn), (oa, ob), &mut hits);
+                (list.wake[i as usize], list.reach[i as usize]) = w.wake();
             }
+            out.awake = awake;
             // A box's narrow phase four segments at a time (box_narrow_x4), in the
             // candidates' order.
             for chunk in tests.chunks(4) {
                 let narrow = self.box_narrow_chunk(to_body, chunk);
                 for (&(i, a, bn, oa, ob), narrow) in chunk.iter().zip(narrow) {
-                    settle(&mut list.clearance[i as usize], narrow, (a, bn), (oa, ob), &mut hits);
+                    let w = &mut list.clearance[i as usize];
+                    settle(w, narrow, (a, bn), (oa, ob), &mut hits);
+                    (list.wake[i as usize], list.reach[i as usize]) = w.wake();
                 }
             }
             out.tests = tests;
@@ -1337,6 +1381,12 @@ mod tests {
                     pose.contacts(&law, &segments, &segment_nodes, &[], x, v, |_| 1.0, set);
                 }
                 assert_eq!(kept, fresh, "{shape:?} spin {spin}: pass {step}");
+                // The quick test's arrays are those of the clearances they stand for.
+                let list = &kept.candidates;
+                for (k, w) in list.clearance.iter().enumerate() {
+                    let (wake, reach) = w.wake();
+                    assert_eq!((list.wake[k], list.reach[k]), (wake, reach), "{shape:?} spin {spin}: pass {step}");
+                }
                 contacts += kept.points.len();
                 tests += kept.candidates.segments.len();
                 skipped += before;
