@@ -9,7 +9,7 @@
 //!
 //! Every flight runs with the GIL released, on a thread of its own inside a rayon
 //! pool, while the calling thread polls Python's signal handlers every
-//! [`SIGNAL_POLL`]: a handler that raises (Ctrl-C's KeyboardInterrupt) stops that
+//! `SIGNAL_POLL` (50 ms): a handler that raises (Ctrl-C's KeyboardInterrupt) stops that
 //! call's flights through their own stop token ([`netcast_core::stop::Token`]), so
 //! flights of other threads, and the next call, go on untouched.
 

@@ -3,6 +3,11 @@
 //! A thin layer over `netcast-io`: it parses the arguments (clap), sets up the
 //! thread pool and the progress bars, runs the cases (in parallel where there are
 //! several), and turns every failure into one message and a non-zero exit.
+//!
+//! The doc comments of the arguments are clap's help text, written for a terminal:
+//! their `[section]` and `<file>` are TOML and placeholders, not rustdoc links or
+//! HTML.
+#![allow(rustdoc::broken_intra_doc_links, rustdoc::invalid_html_tags)]
 
 use clap::{Args, Parser, Subcommand};
 use indicatif::{MultiProgress, ProgressBar, ProgressDrawTarget, ProgressStyle};
