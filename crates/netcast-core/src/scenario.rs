@@ -956,8 +956,9 @@ impl Scenario {
         }
         let i = t.inertia;
         if i != [0.0; 3] {
-            for k in 0..3 {
-                let v = i[k];
+            // Each moment in range first, so that a bad one is named rather than a
+            // good one whose triangle inequality it breaks.
+            for (k, &v) in i.iter().enumerate() {
                 if !(v.is_finite() && v > 0.0 && v <= 1e12) {
                     return Err(range_err(
                         &format!("target.inertia.{k}"),
@@ -965,6 +966,8 @@ impl Scenario {
                         "a finite number in (0, 1e12] (or all three 0: from the shape)",
                     ));
                 }
+            }
+            for (k, &v) in i.iter().enumerate() {
                 let others = i[(k + 1) % 3] + i[(k + 2) % 3];
                 if v > others {
                     return Err(range_err(

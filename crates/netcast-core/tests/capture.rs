@@ -339,6 +339,9 @@ fn bad_capture_keys_are_refused_by_name() {
         ("target.radius", "0", "target.radius"),
         ("target.half_extents.1", "-2", "target.half_extents.1"),
         ("target.inertia", "[1, 1, 3]", "target.inertia.2"),
+        // A moment out of range is named before any triangle inequality it breaks.
+        ("target.inertia", "[1, -1, 1]", "target.inertia.1"),
+        ("target.inertia", "[2, 1, nan]", "target.inertia.2"),
         ("target.angular_velocity.0", "1e9", "target.angular_velocity.0"),
         ("contact.stiffness", "0", "contact.stiffness"),
         ("contact.damping_ratio", "1", "contact.damping_ratio"),
