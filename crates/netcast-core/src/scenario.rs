@@ -537,7 +537,8 @@ pub enum TargetShape {
 }
 
 /// The rigid target body (docs/capture.md). Its keys other than `shape` are unused
-/// when `shape = "none"`, but range-checked whatever the shape.
+/// when `shape = "none"`, but range-checked whatever the shape. A size key of
+/// another shape must be left at its default (it would be ignored).
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct TargetConfig {
@@ -545,12 +546,14 @@ pub struct TargetConfig {
     pub shape: TargetShape,
     /// Mass, kg. Default 500; allowed (0, 1e9].
     pub mass: f64,
-    /// Radius of a sphere or cylinder, m. Default 1; allowed (0, 1000].
+    /// Radius of a sphere or cylinder, m. Default 1; allowed (0, 1000], and the
+    /// default for a box.
     pub radius: f64,
     /// Half extents of a box along its body axes, m. Default [1, 1, 1]; allowed
-    /// each (0, 1000].
+    /// each (0, 1000], and the default for a sphere or a cylinder.
     pub half_extents: [f64; 3],
-    /// Length of a cylinder along its body z, m. Default 2; allowed (0, 1000].
+    /// Length of a cylinder along its body z, m. Default 2; allowed (0, 1000], and
+    /// the default for a sphere or a box.
     pub length: f64,
     /// Initial position of the centre of mass, m. Default [0, 0, 12]; allowed each
     /// [-1e6, 1e6].
@@ -992,6 +995,27 @@ impl Scenario {
                     format!("{:?}", t.shape).to_lowercase(),
                     "\"none\" with integrator.kind = \"rk4\" (a target needs \"verlet\")",
                 ));
+            }
+            // A size key of another shape would be read and then ignored: it must
+            // stay at its default (a run's own scenario.toml, which writes every
+            // key, then reads back as it was).
+            let d = TargetConfig::default();
+            let (shape, takes) = match t.shape {
+                TargetShape::Sphere => ("sphere", "target.radius"),
+                TargetShape::Box => ("box", "target.half_extents"),
+                _ => ("cylinder", "target.radius and target.length"),
+            };
+            let unused = [
+                (t.shape != TargetShape::Box && t.half_extents != d.half_extents)
+                    .then(|| ("target.half_extents", format!("{:?}", t.half_extents))),
+                (t.shape == TargetShape::Box && t.radius != d.radius).then(|| ("target.radius", t.radius.to_string())),
+                (t.shape != TargetShape::Cylinder && t.length != d.length)
+                    .then(|| ("target.length", t.length.to_string())),
+            ];
+            if let Some((key, value)) = unused.into_iter().flatten().next() {
+                let allowed =
+                    format!("its default (left out) with target.shape = \"{shape}\", which takes {takes} alone");
+                return Err(range_err(key, value, &allowed));
             }
         }
         let c = &self.contact;

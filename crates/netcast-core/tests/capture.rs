@@ -331,6 +331,49 @@ fn a_missed_target_leaves_the_flight_bit_identical() {
     assert_eq!(rows, a.series.rows);
 }
 
+/// A size key of another shape would be read and then ignored: given with a value
+/// other than its default, it is refused by name; left at its default, or given
+/// to its own shape, it is taken. A run's scenario.toml (every key written) reads
+/// back.
+#[test]
+fn a_size_key_of_another_shape_is_refused_by_name() {
+    let refused: &[(&str, &str, &str)] = &[
+        ("sphere", "target.half_extents.0", "target.half_extents"),
+        ("sphere", "target.length", "target.length"),
+        ("box", "target.radius", "target.radius"),
+        ("box", "target.length", "target.length"),
+        ("cylinder", "target.half_extents.2", "target.half_extents"),
+    ];
+    for &(shape, key, named) in refused {
+        let mut s = Scenario::default();
+        s.set("target.shape", shape).unwrap();
+        s.validate().unwrap();
+        s.set(key, "0.5").unwrap();
+        let e = s.validate().expect_err(key);
+        assert_eq!(e.key(), named, "{shape} with {key}: {e}");
+        assert!(e.to_string().contains(&format!("target.shape = \"{shape}\"")), "{e}");
+    }
+    let taken: &[(&str, &str)] = &[
+        ("sphere", "target.radius"),
+        ("box", "target.half_extents.1"),
+        ("cylinder", "target.radius"),
+        ("cylinder", "target.length"),
+        ("none", "target.half_extents.1"),
+    ];
+    for &(shape, key) in taken {
+        let mut s = Scenario::default();
+        s.set("target.shape", shape).unwrap();
+        s.set(key, "0.5").unwrap();
+        s.validate().unwrap_or_else(|e| panic!("{shape} with {key}: {e}"));
+    }
+    for name in ["capture-sphere.toml", "capture-tumbling-box.toml"] {
+        let s = scenario_file(name);
+        s.validate().unwrap();
+        let back: Scenario = toml::from_str(&toml::to_string(&s).unwrap()).unwrap();
+        back.validate().unwrap();
+    }
+}
+
 /// Every capture key out of range is refused with its key named.
 #[test]
 fn bad_capture_keys_are_refused_by_name() {
