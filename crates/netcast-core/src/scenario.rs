@@ -556,7 +556,8 @@ pub struct TargetConfig {
     /// the default for a sphere or a box.
     pub length: f64,
     /// Initial position of the centre of mass, m. Default [0, 0, 12]; allowed each
-    /// [-1e6, 1e6].
+    /// [-1e6, 1e6], with the body clear of the folded net at launch (checked when
+    /// the flight is built: [`crate::Simulation::new`]).
     pub position: [f64; 3],
     /// Initial velocity, m/s. Default [0, 0, 0]; allowed each [-1e4, 1e4].
     pub velocity: [f64; 3],

@@ -525,6 +525,31 @@ impl<R: Real> Simulation<R> {
             };
             fm.evaluate(&state, 0.0, &state.position, &state.velocity, &mut current);
         }
+        // A target that overlaps the folded net at launch would start with the
+        // penalty force of that depth, an energy the budget has no source for:
+        // refused by the pose's key, with the deepest contact named.
+        for (k, tf) in current.target.iter().enumerate() {
+            let deepest = tf.contact.points.iter().max_by(|p, q| p.depth.total_cmp(&q.depth));
+            if let Some(p) = deepest {
+                let place = if p.a == p.b {
+                    model.kind(p.a as usize).to_string()
+                } else {
+                    format!("the segment between {} and {}", model.kind(p.a as usize), model.kind(p.b as usize))
+                };
+                let t = &scenarios[k].target;
+                return Err(ScenarioError::OutOfRange {
+                    key: "target.position".into(),
+                    value: format!("{:?}", t.position),
+                    allowed: format!(
+                        "a pose (with target.orientation and the size keys) whose body clears the folded net at \
+                         launch: {place} starts {} m inside it, of {} in contact",
+                        if p.depth >= 1e-3 { format!("{:.4}", p.depth) } else { format!("{:.3e}", p.depth) },
+                        tf.contact.points.len()
+                    ),
+                }
+                .into());
+            }
+        }
         // The launch energy of every pilot mass, whenever it fires.
         let mut initial_energy = R::splat(0.0);
         for &(i, v) in &lanes.launch_velocity {

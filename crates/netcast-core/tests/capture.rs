@@ -331,6 +331,23 @@ fn a_missed_target_leaves_the_flight_bit_identical() {
     assert_eq!(rows, a.series.rows);
 }
 
+/// A target that overlaps the folded net at launch is refused by its pose's key,
+/// with the deepest contact named; the same target just clear of it flies. The
+/// folded reference net is a 1.41 m square at the launcher, in the plane z = 0.
+#[test]
+fn a_target_overlapping_the_folded_net_is_refused() {
+    let mut s = Scenario::default();
+    s.target.shape = TargetShape::Sphere;
+    s.target.radius = 2.0;
+    s.target.position = [0.0, 0.0, 0.5];
+    s.validate().unwrap();
+    let Err(netcast_core::SimError::Scenario(e)) = Simulation::new(&s) else { panic!("an overlapping target flew") };
+    assert_eq!(e.key(), "target.position", "{e}");
+    assert!(e.to_string().contains("1.5000 m inside it"), "the centre segment 1.5 m deep: {e}");
+    s.target.position = [0.0, 0.0, 2.01];
+    Simulation::new(&s).unwrap();
+}
+
 /// A size key of another shape would be read and then ignored: given with a value
 /// other than its default, it is refused by name; left at its default, or given
 /// to its own shape, it is taken. A run's scenario.toml (every key written) reads

@@ -100,7 +100,7 @@ pub const KEYS: &[KeyDoc] = &[
     KeyDoc { key: "target.radius", unit: "m", allowed: "(0, 1000]; the default with shape = \"box\"", doc: "Radius of a sphere or a cylinder." },
     KeyDoc { key: "target.half_extents", unit: "m", allowed: "(0, 1000] each; the default with shape = \"sphere\" or \"cylinder\"", doc: "Half extents of a box along its body axes x, y, z." },
     KeyDoc { key: "target.length", unit: "m", allowed: "(0, 1000]; the default with shape = \"sphere\" or \"box\"", doc: "Length of a cylinder along its body z." },
-    KeyDoc { key: "target.position", unit: "m", allowed: "[-1e6, 1e6] each", doc: "Initial position of the target's centre of mass (the launcher is at the origin, the launch axis +z)." },
+    KeyDoc { key: "target.position", unit: "m", allowed: "[-1e6, 1e6] each; the body must clear the folded net at launch", doc: "Initial position of the target's centre of mass (the launcher is at the origin, the launch axis +z)." },
     KeyDoc { key: "target.velocity", unit: "m/s", allowed: "[-1e4, 1e4] each", doc: "Initial velocity of the target's centre of mass (ignored when fixed)." },
     KeyDoc { key: "target.orientation", unit: "deg", allowed: "[-360, 360] each", doc: "Initial orientation as roll, pitch, yaw: yaw about z, then pitch about the new y, then roll about the new x." },
     KeyDoc { key: "target.angular_velocity", unit: "deg/s", allowed: "[-1e5, 1e5] each", doc: "Initial angular velocity in body axes (the tumble; ignored when fixed)." },
