@@ -348,6 +348,18 @@ fn a_target_overlapping_the_folded_net_is_refused() {
     Simulation::new(&s).unwrap();
 }
 
+/// The default scenario with the keys `sets` set in turn is refused by
+/// `validate`, with the key `named`; the error.
+fn refused_by_name(sets: &[(&str, &str)], named: &str) -> netcast_core::scenario::ScenarioError {
+    let mut s = Scenario::default();
+    for &(key, value) in sets {
+        s.set(key, value).unwrap();
+    }
+    let e = s.validate().expect_err(named);
+    assert_eq!(e.key(), named, "{sets:?}: {e}");
+    e
+}
+
 /// A size key of another shape would be read and then ignored: given with a value
 /// other than its default, it is refused by name; left at its default, or given
 /// to its own shape, it is taken. A run's scenario.toml (every key written) reads
@@ -362,12 +374,7 @@ fn a_size_key_of_another_shape_is_refused_by_name() {
         ("cylinder", "target.half_extents.2", "target.half_extents"),
     ];
     for &(shape, key, named) in refused {
-        let mut s = Scenario::default();
-        s.set("target.shape", shape).unwrap();
-        s.validate().unwrap();
-        s.set(key, "0.5").unwrap();
-        let e = s.validate().expect_err(key);
-        assert_eq!(e.key(), named, "{shape} with {key}: {e}");
+        let e = refused_by_name(&[("target.shape", shape), (key, "0.5")], named);
         assert!(e.to_string().contains(&format!("target.shape = \"{shape}\"")), "{e}");
     }
     let taken: &[(&str, &str)] = &[
@@ -412,10 +419,7 @@ fn bad_capture_keys_are_refused_by_name() {
         ("contact.interval", "0", "contact.interval"),
     ];
     for &(key, value, named) in cases {
-        let mut s = Scenario::default();
-        s.set(key, value).unwrap();
-        let e = s.validate().expect_err(key);
-        assert_eq!(e.key(), named, "{key} = {value}: {e}");
+        refused_by_name(&[(key, value)], named);
     }
     let mut s = Scenario::default();
     s.set("closing.mechanism", "drawstring").unwrap();
