@@ -536,6 +536,10 @@ pub struct LoadedPlan {
 /// The value as TOML text, for [`Scenario::set`]; floats keep every digit.
 pub fn toml_text(v: &toml::Value) -> String {
     match v {
+        // TOML's own spelling of the non-finite floats (Rust's `NaN` and `inf` are
+        // not TOML, and read back as a string).
+        toml::Value::Float(f) if f.is_nan() => "nan".into(),
+        toml::Value::Float(f) if f.is_infinite() => (if *f > 0.0 { "inf" } else { "-inf" }).into(),
         toml::Value::Float(f) => format!("{f:?}"),
         toml::Value::Integer(i) => i.to_string(),
         toml::Value::Boolean(b) => b.to_string(),
@@ -649,6 +653,21 @@ impl LoadedPlan {
             seen.push(&p.key);
             check_key(&base, &p.key, &p.values.as_ref().and_then(|v| v.first().cloned()))
                 .map_err(|m| err(format!("parameter[{i}].key: {m}")))?;
+            // Every listed value, not only the first: a number finite, and each one
+            // that the key takes (its range is the run's to check).
+            for (j, v) in p.values.iter().flatten().enumerate().skip(1) {
+                check_key(&base, &p.key, &Some(v.clone()))
+                    .map_err(|m| err(format!("parameter[{i}].values[{j}]: {m}")))?;
+            }
+            for (j, v) in p.values.iter().flatten().enumerate() {
+                if matches!(v, toml::Value::Float(f) if !f.is_finite()) {
+                    return Err(err(format!(
+                        "parameter[{i}].values[{j}] (`{}`) = {}: allowed finite numbers",
+                        p.key,
+                        toml_text(v)
+                    )));
+                }
+            }
         }
         for (i, d) in plan.dispersion.iter().enumerate() {
             for key in dispersion_keys(&d.key) {

@@ -153,3 +153,19 @@ fn huge_grid_product_is_refused() {
     let msg = load(&format!("{}{}", axis("duration"), axis("brake.force"))).unwrap_err();
     assert!(msg.contains(FILE) && msg.contains("runs") && msg.contains("too many"), "{msg}");
 }
+
+/// Found by probing the sweep: a NaN among a parameter's values became one
+/// "invalid" run ("invalid type: string \"NaN\", expected f64", as Rust's `NaN` is
+/// not TOML), and a value of the wrong type after the first was not looked at
+/// until its run. Both are refused with the plan, by the value's place.
+#[test]
+fn every_listed_value_is_checked_with_the_plan() {
+    let msg = load("[[parameter]]\nkey = \"duration\"\nvalues = [1.0, nan]\n").unwrap_err();
+    assert!(msg.contains(FILE) && msg.contains("parameter[0].values[1]") && msg.contains("finite"), "{msg}");
+    let msg = load("[[parameter]]\nkey = \"duration\"\nvalues = [1.0, -inf]\n").unwrap_err();
+    assert!(msg.contains("parameter[0].values[1]") && msg.contains("-inf"), "{msg}");
+    let msg = load("[[parameter]]\nkey = \"duration\"\nvalues = [1.0, 2.0, \"long\"]\n").unwrap_err();
+    assert!(msg.contains(FILE) && msg.contains("parameter[0].values[2]"), "{msg}");
+    assert_eq!(load("[[parameter]]\nkey = \"duration\"\nvalues = [1.0, 2.0]\n"), Ok(2));
+    assert_eq!(netcast_study::plan::toml_text(&toml::Value::Float(f64::NAN)), "nan");
+}
