@@ -554,13 +554,19 @@ fn run_command(cli: Cli) -> Result<(), Error> {
         }
         Command::Check(a) => {
             let s = scenario_file::load(Some(&a.scenario), &a.overrides.set)?;
-            let model = netcast_core::Model::build(&s).map_err(|e| Error::Invalid {
-                origin: a.scenario.display().to_string(),
-                key: e.key().to_string(),
-                message: e.to_string(),
+            // The flight built as `run` builds it (no step taken), so that `check`
+            // refuses all that `run` would before its first step: the model, the
+            // contact's interval against the step, a target over the folded net.
+            let sim = netcast_core::Simulation::new(&s).map_err(|e| match e {
+                netcast_core::SimError::Scenario(e) => Error::Invalid {
+                    origin: a.scenario.display().to_string(),
+                    key: e.key().to_string(),
+                    message: e.to_string(),
+                },
+                other => Error::Simulation { case: a.scenario.display().to_string(), source: other },
             })?;
-            let estimate = Estimate::of(&s, &model, rayon::current_num_threads());
-            drop(model);
+            let estimate = Estimate::of(&s, sim.model(), rayon::current_num_threads());
+            drop(sim);
             if let Some(w) = estimate.warning() {
                 eprintln!("{w}");
             }

@@ -152,3 +152,25 @@ fn blow_up_hint_suggests_a_step_that_runs() {
     );
     assert!(out.join("summary.json").exists() || out.is_dir());
 }
+
+/// `check` refuses what `run` refuses before its first step, not only what the
+/// key table and the model refuse: a target over the folded net at launch (it
+/// said "valid" for both of these), and a contact interval too long for the step.
+#[test]
+fn check_refuses_what_the_flight_refuses_before_it_starts() {
+    bad_file(
+        "[target]\nshape = \"sphere\"\nradius = 2.0\nposition = [0.0, 0.0, 0.5]\n",
+        &["`target.position`", "clears the folded net", "1.5000 m inside it"],
+    );
+    fails(
+        &[
+            "check",
+            "../../scenarios/capture-sphere.toml",
+            "--set",
+            "contact.interval=7",
+            "--set",
+            "integrator.dt=8.3195e-6",
+        ],
+        &["`contact.interval` = 7", "from 1 to 6"],
+    );
+}
