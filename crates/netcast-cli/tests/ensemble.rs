@@ -364,3 +364,37 @@ fn a_plans_monte_carlo_without_dispersions_flies_the_same_draws_as_run_ensemble(
         assert_eq!(s[sa].parse::<f64>().unwrap(), f[fa].parse::<f64>().unwrap());
     }
 }
+
+/// An ensemble whose nominal flight is refused before its first step (here a
+/// target over the folded net) is refused as `run` refuses the one flight: exit 1,
+/// the key named, nothing written. It was flown, every draw "failed", exit 0.
+#[test]
+fn an_ensemble_of_a_flight_refused_before_it_starts_is_refused() {
+    let dir = tempfile::tempdir().unwrap();
+    let bad = dir.path().join("over.toml");
+    std::fs::write(&bad, "duration = 0.05\n[target]\nshape = \"sphere\"\nradius = 2.0\nposition = [0.0, 0.0, 0.5]\n")
+        .unwrap();
+    let out = dir.path().join("out");
+    refused(
+        &["run", bad.to_str().unwrap(), "--ensemble", "2", "--out", out.to_str().unwrap()],
+        1,
+        &["`target.position`", "clears the folded net"],
+    );
+    assert!(!out.exists(), "nothing written");
+}
+
+/// An ensemble none of whose flights ends well (a step three times the stable
+/// one: each breaks its energy budget once the threads go taut) reports `-` for
+/// every statistic of the report's table, not `NaN - NaN` for the effective
+/// time's range, and exits 0: failed flights are its result, not an error.
+#[test]
+fn an_ensemble_whose_flights_all_fail_reports_dashes() {
+    let tmp = tempfile::tempdir().unwrap();
+    let out = tmp.path().join("fail");
+    let args = ["run", "--ensemble", "2", "--set", "integrator.dt=3e-4", "--set", "duration=0.3", "--quiet", "--out"];
+    netcast().args(args).arg(&out).assert().success();
+    let report = std::fs::read_to_string(out.join("report.md")).unwrap();
+    let row = report.lines().find(|l| l.starts_with("| reference | 0 of 2 |")).expect("the case's row, no flight ok");
+    assert_eq!(row, "| reference | 0 of 2 | - | - | - | - |", "{report}");
+    assert!(!report.contains("NaN"), "{report}");
+}

@@ -69,7 +69,11 @@ pub fn ensemble_table(ensembles: &[Ensemble]) -> String {
             let _ = write!(s, " {} |", mean_ci(&e.stats_of(key), digits));
         }
         let t = e.stats_of("effective_time_s");
-        let _ = writeln!(s, " {:.3} - {:.3} |", t.p05, t.p95);
+        if t.n == 0 {
+            s.push_str(" - |\n"); // no flight ended well
+        } else {
+            let _ = writeln!(s, " {:.3} - {:.3} |", t.p05, t.p95);
+        }
     }
     s
 }
