@@ -591,6 +591,7 @@ fn fly_ensemble(
     let lanes = lanes.map(lanes_of).transpose()?.unwrap_or_default();
     let cases = [(scenario.name.clone(), scenario.inner.clone())];
     drop(scenario);
+    ensemble::preflight(&cases).map_err(io_error)?;
     let token = Token::default();
     let progress = Progress::new(progress, &token);
     let count = AtomicUsize::new(0);

@@ -102,3 +102,14 @@ def test_simulation_error_carries_time_element_and_step():
     # The step it suggests flies.
     s.update({"integrator.dt": err.suggested_dt_s, "duration": 0.05})
     assert netcast.run(s).summary["steps"] > 0
+
+
+def test_a_flight_refused_before_it_starts_is_refused_alone_and_as_an_ensemble():
+    # A 2 m sphere 0.5 m from the folded net's plane overlaps it at launch: the
+    # single flight and the ensemble are refused alike, naming the pose's key
+    # (the ensemble flew every draw and reported each one failed).
+    s = netcast.Scenario()
+    s.update({"target.shape": "sphere", "target.radius": 2.0, "target.position": [0.0, 0.0, 0.5], "duration": 0.05})
+    for fly in (lambda: netcast.run(s), lambda: netcast.ensemble(s, flights=2)):
+        with pytest.raises(netcast.ScenarioError, match="`target.position`.*clears the folded net"):
+            fly()

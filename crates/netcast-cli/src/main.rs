@@ -452,13 +452,8 @@ fn run_command(cli: Cli) -> Result<(), Error> {
                     });
                 }
                 let seed = a.seed.unwrap_or(0);
-                // What refuses the nominal flight before its first step (a target
-                // over the folded net, a contact interval too long for the step)
-                // refuses every draw, which scatters the launch alone: refused
-                // here, as `run` would refuse the one flight.
-                netcast_core::Simulation::new(&scenario)
-                    .map_err(|e| Error::Simulation { case: name.clone(), source: e })?;
                 let cases = [(name.clone(), scenario)];
+                ensemble::preflight(&cases)?;
                 let e = fly_ensembles(&cases, k, seed, a.lanes.unwrap_or_default(), quiet).remove(0);
                 netcast_io::interrupt::check()?;
                 let dir = staging.path();

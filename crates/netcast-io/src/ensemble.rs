@@ -82,6 +82,19 @@ pub struct Ensemble {
     pub flights: Vec<Flight>,
 }
 
+/// Refuses an ensemble whose nominal flight of some case is refused before its
+/// first step (a target over the folded net, a contact interval too long for the
+/// step): every draw, which scatters the launch alone, would be refused the
+/// same, so the ensemble is refused as `run` refuses the one flight. Call it
+/// before [`fly`].
+pub fn preflight(cases: &[(String, Scenario)]) -> crate::Result<()> {
+    for (name, scenario) in cases {
+        netcast_core::Simulation::new(scenario)
+            .map_err(|source| crate::Error::Simulation { case: name.clone(), source })?;
+    }
+    Ok(())
+}
+
 /// Flies `flights` draws of each case (case-major: all of the first case, then the
 /// next), flight k of every case with draw k of `seed`: common random numbers, so
 /// that cases compare draw by draw. `on_done` is called once per finished flight.
