@@ -653,6 +653,12 @@ impl LoadedPlan {
             seen.push(&p.key);
             check_key(&base, &p.key, &p.values.as_ref().and_then(|v| v.first().cloned()))
                 .map_err(|m| err(format!("parameter[{i}].key: {m}")))?;
+            if p.values.is_none() && get(&base, &p.key).as_ref().and_then(numeric).is_none() {
+                return Err(err(format!(
+                    "parameter[{i}].key `{}` is not a number: `min` and `max` give numbers; list its values instead",
+                    p.key
+                )));
+            }
             // Every listed value, not only the first: a number finite, and each one
             // that the key takes (its range is the run's to check).
             for (j, v) in p.values.iter().flatten().enumerate().skip(1) {
@@ -691,6 +697,12 @@ impl LoadedPlan {
         }
         for (i, v) in plan.variable.iter().enumerate() {
             check_key(&base, &v.key, &None).map_err(|m| err(format!("variable[{i}].key: {m}")))?;
+            if get(&base, &v.key).as_ref().and_then(numeric).is_none() {
+                return Err(err(format!(
+                    "variable[{i}].key `{}` is not a number: a variable takes the numbers from min to max",
+                    v.key
+                )));
+            }
             if !(v.min.is_finite() && v.max.is_finite() && v.min < v.max) {
                 return Err(err(format!("variable[{i}] (`{}`): needs finite min < max", v.key)));
             }

@@ -169,3 +169,21 @@ fn every_listed_value_is_checked_with_the_plan() {
     assert_eq!(load("[[parameter]]\nkey = \"duration\"\nvalues = [1.0, 2.0]\n"), Ok(2));
     assert_eq!(netcast_study::plan::toml_text(&toml::Value::Float(f64::NAN)), "nan");
 }
+
+/// Found by probing `optimize`: a variable (or a parameter given by `min` and
+/// `max`) on a key that is not a number, `target.shape`, was taken, and each of
+/// the 240 runs was "invalid" (`invalid type: unit variant, expected string
+/// only`). Refused with the plan; a numeric key, an integer one among them, is
+/// taken, and a non-numeric key with listed values too.
+#[test]
+fn a_range_over_a_key_that_is_not_a_number_is_refused() {
+    let variable = "[[variable]]\nkey = \"target.shape\"\nmin = 1.0\nmax = 2.0\n\
+                    [[objective]]\nmetric = \"effective_time_s\"\nsense = \"max\"\n";
+    let msg = load(variable).unwrap_err();
+    assert!(msg.contains(FILE) && msg.contains("variable[0].key `target.shape` is not a number"), "{msg}");
+    let parameter = "[[parameter]]\nkey = \"belts.law\"\nmin = 1.0\nmax = 2.0\ncount = 2\n";
+    let msg = load(parameter).unwrap_err();
+    assert!(msg.contains(FILE) && msg.contains("parameter[0].key `belts.law` is not a number"), "{msg}");
+    assert_eq!(load("[[parameter]]\nkey = \"net.nodes_per_edge\"\nmin = 4\nmax = 6\nstep = 1\n"), Ok(3));
+    assert_eq!(load("[[parameter]]\nkey = \"belts.law\"\nvalues = [\"paper\", \"fitted\"]\n"), Ok(2));
+}
