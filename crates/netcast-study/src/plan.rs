@@ -659,12 +659,9 @@ impl LoadedPlan {
                     p.key
                 )));
             }
-            // Every listed value, not only the first: a number finite, and each one
-            // that the key takes (its range is the run's to check).
-            for (j, v) in p.values.iter().flatten().enumerate().skip(1) {
-                check_key(&base, &p.key, &Some(v.clone()))
-                    .map_err(|m| err(format!("parameter[{i}].values[{j}]: {m}")))?;
-            }
+            // Every listed value, not only the first (read with the key above): a
+            // number finite, and each one that the key takes (its range is the
+            // run's to check).
             for (j, v) in p.values.iter().flatten().enumerate() {
                 if matches!(v, toml::Value::Float(f) if !f.is_finite()) {
                     return Err(err(format!(
@@ -672,6 +669,10 @@ impl LoadedPlan {
                         p.key,
                         toml_text(v)
                     )));
+                }
+                if j > 0 {
+                    check_key(&base, &p.key, &Some(v.clone()))
+                        .map_err(|m| err(format!("parameter[{i}].values[{j}]: {m}")))?;
                 }
             }
         }
