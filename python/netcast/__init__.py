@@ -154,8 +154,8 @@ class Run:
 
     def to_pandas(self):
         """The time series as a pandas DataFrame (needs pandas), one column per
-        ``timeseries.csv`` column."""
-        return _pandas().DataFrame(self.timeseries, columns=list(TIMESERIES_COLUMNS))
+        ``timeseries.csv`` column, in its order."""
+        return _pandas().DataFrame(self.timeseries, columns=list(self.timeseries))
 
     def __repr__(self) -> str:
         s = self.summary

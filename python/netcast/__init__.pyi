@@ -10,7 +10,8 @@ import numpy as np
 import numpy.typing as npt
 
 __version__: str
-#: The columns of timeseries.csv, in order (docs/outputs.md).
+#: The columns of every timeseries.csv, in order (docs/outputs.md); a flight with a
+#: target or a drawstring has more after them (Run.timeseries holds them all).
 TIMESERIES_COLUMNS: List[str]
 #: The largest ensemble, flights.
 MAX_FLIGHTS: int

@@ -429,7 +429,9 @@ impl PyScenario {
 struct Flight {
     name: String,
     summary_json: String,
-    rows: Vec<[f64; 30]>,
+    /// The columns of its `timeseries.csv`, and its rows.
+    columns: Vec<&'static str>,
+    rows: Vec<Vec<f64>>,
     topology: Topology,
     snapshots: Vec<Snapshot>,
 }
@@ -445,7 +447,8 @@ fn fly_one(name: &str, scenario: &Scenario, token: &Token, progress: &(dyn Fn(f6
     Ok(Flight {
         name: name.to_string(),
         summary_json: writers::summary_json(&file),
-        rows: out.series.rows.iter().map(writers::timeseries_row).collect(),
+        columns: writers::timeseries_columns(scenario),
+        rows: out.series.rows.iter().map(|r| writers::timeseries_values(scenario, r)).collect(),
         topology: observer.topology,
         snapshots: observer.snapshots,
     })
@@ -462,7 +465,7 @@ fn flight_to_py(py: Python<'_>, f: Flight) -> PyResult<Py<PyAny>> {
     d.set_item("name", &f.name)?;
     d.set_item("summary_json", &f.summary_json)?;
     let ts = PyDict::new(py);
-    for (c, name) in TIMESERIES_COLUMNS.iter().enumerate() {
+    for (c, name) in f.columns.iter().enumerate() {
         let col: Vec<f64> = f.rows.iter().map(|r| r[c]).collect();
         ts.set_item(*name, PyArray1::from_vec(py, col))?;
     }

@@ -53,6 +53,28 @@ def test_timeseries_equals_timeseries_csv(flown):
         assert np.array_equal(column, np.array([float(r[c]) for r in rows])), name
 
 
+def test_a_capture_flight_s_timeseries_has_every_column_of_its_csv(tmp_path, netcast_bin, root):
+    """With a target and a drawstring, `timeseries` holds the ten target columns and
+    the budget's five after the common ones, as timeseries.csv does (they were
+    left out), and `to_pandas()` keeps them in that order."""
+    s = netcast.Scenario.from_toml(root / "scenarios" / "capture-sphere.toml")
+    s.update({"duration": 0.5, "target.position": [0.0, 0.0, 4.0], "closing.trigger": "time", "closing.delay": 0.3})
+    scenario = tmp_path / "cap.toml"
+    scenario.write_text(s.to_toml())
+    cli(netcast_bin, "run", scenario, "--no-replay", "--out", tmp_path / "out")
+    run = netcast.run(s)
+    head, rows = read_csv(tmp_path / "out" / "timeseries.csv")
+    assert head == list(run.timeseries)
+    assert head[: len(netcast.TIMESERIES_COLUMNS)] == list(netcast.TIMESERIES_COLUMNS)
+    assert head[-6:] == ["target_speed_m_s", "target_kinetic_j", "contact_elastic_j", "contact_j", "friction_j", "closing_j"]
+    for c, name in enumerate(head):
+        assert np.array_equal(run.timeseries[name], np.array([float(r[c]) for r in rows])), name
+    assert run.timeseries["contacts"].max() > 0
+    pd = pytest.importorskip("pandas")
+    df = run.to_pandas()
+    assert isinstance(df, pd.DataFrame) and list(df.columns) == head
+
+
 def test_positions_are_snapshots_csv(flown):
     out, run = flown
     head, rows = read_csv(out / "snapshots.csv")

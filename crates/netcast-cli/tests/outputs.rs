@@ -296,3 +296,94 @@ fn replay_draws_the_target_of_a_capture_scenario() {
     netcast().args(["run", "--set", "duration=0.02", "--quiet", "--out"]).arg(&plain).assert().success();
     assert!(!std::fs::read_to_string(plain.join("replay.html")).unwrap().contains("\"poses\":[["));
 }
+
+/// The rows of `timeseries.csv` as column name to values.
+fn columns(path: &Path) -> (Vec<String>, Vec<Vec<f64>>) {
+    let mut r = csv::Reader::from_path(path).unwrap();
+    let head: Vec<String> = r.headers().unwrap().iter().map(str::to_string).collect();
+    let rows = r.records().map(|row| row.unwrap().iter().map(|x| x.parse().unwrap()).collect()).collect();
+    (head, rows)
+}
+
+/// With a target or a drawstring, `timeseries.csv` carries every term of the
+/// budget, so that `closure_rel` is recomputed on every row from the row alone
+/// (outputs.md's formula); before, the target's five terms were in the summary
+/// only, and the row's own terms missed its closure by up to 0.48 of E0.
+#[test]
+fn the_budget_closes_row_by_row_from_the_timeseries_alone() {
+    let tmp = tempfile::tempdir().unwrap();
+    let cases: [(&str, &[&str], bool); 3] = [
+        (
+            "cap",
+            &[
+                "../../scenarios/capture-sphere.toml",
+                "--set",
+                "duration=0.5",
+                "--set",
+                "target.position=[0,0,4]",
+                "--set",
+                "closing.trigger=time",
+                "--set",
+                "closing.delay=0.3",
+            ],
+            true,
+        ),
+        (
+            "draw",
+            &[
+                "--set",
+                "duration=0.3",
+                "--set",
+                "closing.mechanism=drawstring",
+                "--set",
+                "closing.trigger=time",
+                "--set",
+                "closing.delay=0.1",
+            ],
+            false,
+        ),
+        ("plain", &["--set", "duration=0.1"], false),
+    ];
+    for (name, args, target) in cases {
+        let out = tmp.path().join(name);
+        netcast().arg("run").args(args).args(["--quiet", "--no-replay", "--out"]).arg(&out).assert().success();
+        let (head, rows) = columns(&out.join("timeseries.csv"));
+        let at = |c: &str| head.iter().position(|h| h == c);
+        assert_eq!(at("contacts").is_some(), target, "{name}: the target's columns");
+        assert_eq!(at("closing_j").is_some(), name != "plain", "{name}: the budget's columns");
+        if name == "plain" {
+            continue;
+        }
+        let get = |row: &[f64], c: &str| row[at(c).unwrap_or_else(|| panic!("{name}: no column {c}"))];
+        let mut contact = 0.0f64;
+        for row in &rows {
+            let stored = [
+                "kinetic_j",
+                "elastic_threads_j",
+                "elastic_belts_j",
+                "damping_j",
+                "tearing_j",
+                "brake_j",
+                "target_kinetic_j",
+                "contact_elastic_j",
+                "contact_j",
+                "friction_j",
+            ];
+            let sum: f64 = stored.iter().map(|c| get(row, c)).sum::<f64>()
+                - get(row, "environment_work_j")
+                - get(row, "closing_j")
+                - get(row, "launched_j");
+            let closure = sum / get(row, "initial_j");
+            assert!(
+                (closure - get(row, "closure_rel")).abs() < 1e-12,
+                "{name} at t = {}: {closure} from the row against closure_rel {}",
+                get(row, "t_s"),
+                get(row, "closure_rel")
+            );
+            contact = contact.max(get(row, "contact_j") + get(row, "friction_j"));
+        }
+        let last = rows.last().unwrap();
+        assert!(get(last, "closing_j") > 1.0, "{name}: the drawstring worked");
+        assert_eq!(contact > 1.0, target, "{name}: the contact dissipated");
+    }
+}

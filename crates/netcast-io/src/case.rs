@@ -72,7 +72,7 @@ pub fn run_case(
         wall_s,
         replay: recorder.replay,
     };
-    write_timeseries(&dir.join("timeseries.csv"), &case.series)?;
+    write_timeseries(&dir.join("timeseries.csv"), &case.scenario, &case.series)?;
     let file = SummaryFile {
         case: name,
         version: netcast_core::VERSION,

@@ -7,7 +7,8 @@ use crate::error::{Error, Result};
 use crate::record::{Snapshot, Topology};
 use glam::DVec3;
 use netcast_core::model::NodeKind;
-use netcast_core::sim::{CaptureRow, Row};
+use netcast_core::scenario::TargetShape;
+use netcast_core::sim::Row;
 use netcast_core::{Scenario, Summary, ThreadClass, TimeSeries};
 use serde::Serialize;
 use std::fmt::Write as _;
@@ -48,10 +49,9 @@ pub const TIMESERIES_COLUMNS: [&str; 30] = [
     "launched_j",
 ];
 
-/// The values of one row of `timeseries.csv`, in the order of
-/// [`TIMESERIES_COLUMNS`]: what the file holds, before it is formatted (the Python
-/// module's `timeseries` reads them from here).
-pub fn timeseries_row(r: &Row) -> [f64; 30] {
+/// The values of one row in the order of [`TIMESERIES_COLUMNS`] (the first of
+/// [`timeseries_values`]).
+fn timeseries_row(r: &Row) -> [f64; 30] {
     let e = &r.energy;
     let (p, v) = (r.com.position, r.com.velocity);
     let t = &r.max_tension;
@@ -89,10 +89,6 @@ pub fn timeseries_row(r: &Row) -> [f64; 30] {
     ]
 }
 
-fn row_fields(r: &Row) -> [String; 30] {
-    timeseries_row(r).map(|x| x.to_string())
-}
-
 /// The columns `timeseries.csv` adds after [`TIMESERIES_COLUMNS`] when the flight
 /// has a target (docs/capture.md).
 pub const CAPTURE_COLUMNS: [&str; 10] = [
@@ -108,31 +104,64 @@ pub const CAPTURE_COLUMNS: [&str; 10] = [
     "target_speed_m_s",
 ];
 
-fn capture_fields(c: &CaptureRow) -> [String; 10] {
-    let (p, v) = (c.target_position, c.target_velocity);
-    [c.contacts as f64, c.contact_nodes as f64, c.contact_force_n, p.x, p.y, p.z, v.x, v.y, v.z, v.length()]
-        .map(|x| x.to_string())
+/// The energy budget's terms of a target and a drawstring (docs/capture.md), the
+/// last columns of `timeseries.csv` when the flight has either: with them
+/// `closure_rel` can be recomputed row by row.
+pub const BUDGET_COLUMNS: [&str; 5] = ["target_kinetic_j", "contact_elastic_j", "contact_j", "friction_j", "closing_j"];
+
+/// The columns of `timeseries.csv` for a flight of `scenario`, in order:
+/// [`TIMESERIES_COLUMNS`], then [`CAPTURE_COLUMNS`] with a target, then
+/// [`BUDGET_COLUMNS`] with a target or a closing mechanism.
+pub fn timeseries_columns(scenario: &Scenario) -> Vec<&'static str> {
+    let mut columns = TIMESERIES_COLUMNS.to_vec();
+    if scenario.target.shape != TargetShape::None {
+        columns.extend(CAPTURE_COLUMNS);
+    }
+    if scenario.has_capture() {
+        columns.extend(BUDGET_COLUMNS);
+    }
+    columns
+}
+
+/// The values of one row of `timeseries.csv` for a flight of `scenario`, in the
+/// order of [`timeseries_columns`]: what the file holds, before it is formatted
+/// (the Python module's `timeseries` reads them from here).
+pub fn timeseries_values(scenario: &Scenario, r: &Row) -> Vec<f64> {
+    let mut values = timeseries_row(r).to_vec();
+    if scenario.target.shape != TargetShape::None {
+        let c = r.capture.as_ref().expect("a flight with a target has its capture row");
+        let (p, v) = (c.target_position, c.target_velocity);
+        values.extend([
+            c.contacts as f64,
+            c.contact_nodes as f64,
+            c.contact_force_n,
+            p.x,
+            p.y,
+            p.z,
+            v.x,
+            v.y,
+            v.z,
+            v.length(),
+        ]);
+    }
+    if scenario.has_capture() {
+        let e = &r.energy;
+        values.extend([e.target_kinetic_j, e.contact_elastic_j, e.contact_j, e.friction_j, e.closing_j]);
+    }
+    values
 }
 
 fn csv_err(path: &Path) -> impl Fn(csv::Error) -> Error + '_ {
     move |e| Error::write(path, e)
 }
 
-/// Writes `timeseries.csv`: one row per output interval.
-pub fn write_timeseries(path: &Path, series: &TimeSeries) -> Result<()> {
+/// Writes `timeseries.csv` of a flight of `scenario`: one row per output interval,
+/// the columns of [`timeseries_columns`].
+pub fn write_timeseries(path: &Path, scenario: &Scenario, series: &TimeSeries) -> Result<()> {
     let mut w = csv::Writer::from_path(path).map_err(csv_err(path))?;
-    let capture = series.rows.first().is_some_and(|r| r.capture.is_some());
-    let mut header: Vec<&str> = TIMESERIES_COLUMNS.to_vec();
-    if capture {
-        header.extend(CAPTURE_COLUMNS);
-    }
-    w.write_record(header).map_err(csv_err(path))?;
+    w.write_record(timeseries_columns(scenario)).map_err(csv_err(path))?;
     for r in &series.rows {
-        let mut fields = row_fields(r).to_vec();
-        if let Some(c) = &r.capture {
-            fields.extend(capture_fields(c));
-        }
-        w.write_record(fields).map_err(csv_err(path))?;
+        w.write_record(timeseries_values(scenario, r).iter().map(f64::to_string)).map_err(csv_err(path))?;
     }
     w.flush().map_err(|e| Error::write(path, e))
 }
