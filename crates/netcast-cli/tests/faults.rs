@@ -93,7 +93,7 @@ fn signal_and_wait(child: Child, signal: &str) -> (Output, Duration) {
     (out, sent.elapsed())
 }
 
-/// `run`, `compare` and `paper` stopped by SIGTERM or SIGINT while flying: they end
+/// `run`, `run --ensemble`, `compare` and `paper` stopped by SIGTERM or SIGINT while flying: they end
 /// within a second with 143 or 130, remove their staging folder and lock, leave an
 /// earlier result untouched, and say so in one line.
 #[test]
@@ -102,9 +102,12 @@ fn signals_stop_run_compare_and_paper_cleanly() {
     let scen = dir.path().join("long.toml");
     std::fs::write(&scen, "duration = 20.0\n").unwrap();
     let s = scen.to_str().unwrap();
-    let cases: [(&str, Vec<&str>, &str, i32); 4] = [
+    let cases: [(&str, Vec<&str>, &str, i32); 5] = [
         ("run", vec!["run", "--set", "duration=20"], "TERM", 143),
         ("run", vec!["run", "--set", "duration=20"], "INT", 130),
+        // An ensemble's report named its metrics by a tiny flight that the stop
+        // stopped too: it panicked, exit 101.
+        ("ensemble", vec!["run", "--ensemble", "4", "--set", "duration=20"], "INT", 130),
         ("compare", vec!["compare", s, s], "TERM", 143),
         ("paper", vec!["paper", "--set", "duration=20"], "INT", 130),
     ];

@@ -35,18 +35,31 @@ pub fn request(signal: i32) {
 /// [`crate::batch::fly_with`]) stops when either is set. `Default` is a fresh
 /// token that nothing has stopped; clones share the flag.
 #[derive(Clone, Debug, Default)]
-pub struct Token(Arc<AtomicUsize>);
+pub struct Token {
+    own: Arc<AtomicUsize>,
+    /// Deaf to the process-wide flag ([`Token::deaf`]).
+    deaf: bool,
+}
 
 impl Token {
+    /// A token that only its own [`Token::request`] stops, not the process-wide
+    /// flag: for a flight that must finish whatever the signals (the library's
+    /// instant template flights, some microseconds, whose summary names the
+    /// metrics of a report written after a stop was asked).
+    pub fn deaf() -> Token {
+        Token { own: Arc::default(), deaf: true }
+    }
+
     /// Asks the runs of this token to stop, as signal `signal` would (the others go on).
     pub fn request(&self, signal: i32) {
-        self.0.store(signal.max(1) as usize, Ordering::Relaxed);
+        self.own.store(signal.max(1) as usize, Ordering::Relaxed);
     }
 
     /// The signal that asked the runs of this token to stop: its own request, or
-    /// else the process-wide one ([`requested`]).
+    /// else the process-wide one ([`requested`]) unless the token is deaf to it.
     pub fn requested(&self) -> Option<i32> {
-        match self.0.load(Ordering::Relaxed) {
+        match self.own.load(Ordering::Relaxed) {
+            0 if self.deaf => None,
             0 => requested(),
             s => Some(s as i32),
         }

@@ -218,7 +218,11 @@ fn template(target: bool) -> &'static (Summary, Vec<String>) {
             s.target.shape = TargetShape::Sphere;
             s.target.position = [0.0, 0.0, 1e3];
         }
-        let summary = Simulation::new(&s).and_then(Simulation::run).expect("a tiny flight always works").summary;
+        // Deaf to a stop: a report written after one still names its metrics.
+        let summary = Simulation::new(&s)
+            .and_then(|sim| sim.with_stop(netcast_core::stop::Token::deaf()).run())
+            .expect("a tiny flight always works")
+            .summary;
         let names = numeric_fields(&summary);
         (summary, names)
     })
