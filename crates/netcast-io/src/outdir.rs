@@ -32,40 +32,74 @@ fn alive(pid: u32) -> bool {
     pid == std::process::id() || Path::new(&format!("/proc/{pid}")).exists()
 }
 
-/// The process id of a staging folder name `.NAME.partial-PID` or `.NAME.old-PID`.
-fn staging_pid(name: &str) -> Option<u32> {
+/// A staging folder's name `.NAME.partial-PID` or `.NAME.old-PID`: `NAME`, whether
+/// it is an `old` one, and the process id.
+fn staging_name(name: &str) -> Option<(&str, bool, u32)> {
     let rest = name.strip_prefix('.')?;
     let (head, pid) = rest.rsplit_once('-')?;
-    let name = head.strip_suffix(".partial").or_else(|| head.strip_suffix(".old"))?;
+    let (name, old) = match head.strip_suffix(".partial") {
+        Some(n) => (n, false),
+        None => (head.strip_suffix(".old")?, true),
+    };
     if name.is_empty() {
         return None;
     }
     if pid.is_empty() || !pid.bytes().all(|b| b.is_ascii_digit()) {
         return None;
     }
-    pid.parse().ok()
+    Some((name, old, pid.parse().ok()?))
+}
+
+/// The process id in a lock file, if it holds one.
+fn lock_holder(lock: &Path) -> Option<u32> {
+    std::fs::read_to_string(lock).ok().and_then(|t| t.trim().parse::<u32>().ok())
 }
 
 /// Removes the staging folders and locks in `parent` whose process is gone;
-/// returns them.
+/// returns them. An earlier result that such a process had moved aside to
+/// `.NAME.old-PID` and not yet replaced (killed between the two renames of
+/// [`Staging::commit`]) is put back as `NAME` when `NAME` is missing and no live
+/// process but this one holds its lock, rather than removed.
 pub fn remove_stale(parent: &Path) -> Vec<PathBuf> {
     let mut removed = Vec::new();
     let Ok(entries) = std::fs::read_dir(parent) else { return removed };
-    for entry in entries.flatten() {
+    let entries: Vec<_> = entries.flatten().collect();
+    // The locks first, so that an earlier result is put back only where no live
+    // process writes.
+    for entry in &entries {
         let name = entry.file_name().to_string_lossy().into_owned();
         if name.starts_with('.') && name.ends_with(".lock") && entry.file_type().is_ok_and(|t| t.is_file()) {
-            let holder = std::fs::read_to_string(entry.path()).ok().and_then(|t| t.trim().parse::<u32>().ok());
+            let holder = lock_holder(&entry.path());
             if holder.is_some_and(|pid| !alive(pid)) && std::fs::remove_file(entry.path()).is_ok() {
                 removed.push(entry.path());
             }
-            continue;
         }
-        let Some(pid) = staging_pid(&name) else { continue };
-        if !entry.file_type().is_ok_and(|t| t.is_dir()) || alive(pid) {
-            continue;
+    }
+    // The partial folders before the old ones (both of a gone process).
+    let mut staged: Vec<_> = entries
+        .iter()
+        .filter_map(|e| {
+            let name = e.file_name().to_string_lossy().into_owned();
+            let (dest, old, pid) = staging_name(&name)?;
+            let dir = e.file_type().is_ok_and(|t| t.is_dir());
+            (dir && !alive(pid)).then(|| (old, e.path(), parent.join(dest)))
+        })
+        .collect();
+    staged.sort();
+    for (old, path, dest) in staged {
+        if old && !dest.exists() {
+            let name = dest.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default();
+            let holder = lock_holder(&parent.join(format!(".{name}.lock")));
+            let free = match holder {
+                None => true,
+                Some(pid) => pid == std::process::id(),
+            };
+            if free && std::fs::rename(&path, &dest).is_ok() {
+                continue;
+            }
         }
-        if std::fs::remove_dir_all(entry.path()).is_ok() {
-            removed.push(entry.path());
+        if !(old && !dest.exists()) && std::fs::remove_dir_all(&path).is_ok() {
+            removed.push(path);
         }
     }
     removed
@@ -84,7 +118,7 @@ fn take_lock(dest: &Path) -> Result<PathBuf> {
                 return Ok(lock);
             }
             Err(e) if e.kind() == std::io::ErrorKind::AlreadyExists => {
-                let holder = std::fs::read_to_string(&lock).ok().and_then(|t| t.trim().parse::<u32>().ok());
+                let holder = lock_holder(&lock);
                 match holder {
                     Some(pid) if !alive(pid) => {
                         let _ = std::fs::remove_file(&lock);
@@ -291,11 +325,55 @@ mod tests {
             std::fs::create_dir(d).unwrap();
         }
         std::fs::write(dir.path().join(".out.lock"), format!("{dead}\n")).unwrap();
+        std::fs::write(stale_old.join("a"), "earlier").unwrap();
         let s = Staging::new(&dir.path().join("out")).unwrap();
         assert!(!stale.exists() && !stale_old.exists(), "stale staging folders removed");
         assert!(live.exists() && mine.exists(), "only those of gone processes");
         drop(s);
         assert!(!dir.path().join(".out.lock").exists());
+        // `out` was missing: its earlier result, moved aside, is put back.
+        assert_eq!(std::fs::read_to_string(dir.path().join("out/a")).unwrap(), "earlier");
+    }
+
+    /// A process killed between the two renames of a commit (the earlier result
+    /// moved aside to `.NAME.old-PID`, the new one still `.NAME.partial-PID`) left
+    /// no `NAME`; the next run's clean-up removed both, and a failing run then left
+    /// nothing at all. The earlier result is now put back, and a failed run keeps
+    /// it; where `NAME` exists the moved-aside copy is removed, and where a live
+    /// process holds the lock of `NAME` it is left alone.
+    #[test]
+    fn a_result_moved_aside_by_a_killed_commit_is_put_back() {
+        let dir = tempfile::tempdir().unwrap();
+        let mut child = std::process::Command::new("true").spawn().unwrap();
+        let dead = child.id();
+        child.wait().unwrap();
+        let (old, partial) =
+            (dir.path().join(format!(".good.old-{dead}")), dir.path().join(format!(".good.partial-{dead}")));
+        for (d, text) in [(&old, "earlier"), (&partial, "newer")] {
+            std::fs::create_dir(d).unwrap();
+            std::fs::write(d.join("a"), text).unwrap();
+        }
+        std::fs::write(dir.path().join(".good.lock"), format!("{dead}\n")).unwrap();
+        let dest = dir.path().join("good");
+        let s = Staging::new(&dest).unwrap();
+        drop(s); // the run fails
+        assert_eq!(std::fs::read_to_string(dest.join("a")).unwrap(), "earlier");
+        let names: Vec<_> = std::fs::read_dir(dir.path()).unwrap().flatten().map(|e| e.file_name()).collect();
+        assert_eq!(names, vec![std::ffi::OsString::from("good")], "nothing else left");
+        // With `good` in place, a moved-aside copy is stale.
+        std::fs::create_dir(&old).unwrap();
+        remove_stale(dir.path());
+        assert!(!old.exists() && dest.join("a").exists());
+        // Another live process writing `other`: its moved-aside copy stays.
+        let other_old = dir.path().join(format!(".other.old-{dead}"));
+        std::fs::create_dir(&other_old).unwrap();
+        let live = std::process::Command::new("sleep").arg("5").spawn().unwrap();
+        std::fs::write(dir.path().join(".other.lock"), format!("{}\n", live.id())).unwrap();
+        remove_stale(dir.path());
+        let mut live = live;
+        live.kill().unwrap();
+        live.wait().unwrap();
+        assert!(other_old.exists() && !dir.path().join("other").exists(), "left to the live writer");
     }
 
     #[test]
