@@ -489,6 +489,15 @@ fn run_command(cli: Cli) -> Result<(), Error> {
             for path in &a.scenarios {
                 let scenario = scenario_file::load(Some(path), &a.overrides.set)?;
                 let base = stem(path);
+                if let Some(why) = netcast_io::case::unfit_case_name(&base) {
+                    return Err(Error::Invalid {
+                        origin: path.display().to_string(),
+                        key: "case".into(),
+                        message: format!(
+                            "the case name `{base}`, from the file's name, {why}: it names the case's folder under --out; rename the file"
+                        ),
+                    });
+                }
                 let mut name = base.clone();
                 let mut k = 2;
                 while cases.iter().any(|(n, _)| *n == name) {

@@ -174,3 +174,45 @@ fn check_refuses_what_the_flight_refuses_before_it_starts() {
         &["`contact.interval` = 7", "from 1 to 6"],
     );
 }
+
+/// `compare` names each case's folder `DIR/<case>/` by its file's name. A name
+/// that is not a folder of its own there is refused before anything flies, with
+/// nothing written: `...toml` (case `..`) wrote a case into the parent of `DIR`,
+/// `..toml` (case `.`) into `DIR` over the comparison's figures, and
+/// `report.md.toml` flew every case and then failed on `report.md`.
+#[test]
+fn compare_refuses_a_case_name_that_is_not_a_folder_of_its_own() {
+    let dir = tempfile::tempdir().unwrap();
+    let good = dir.path().join("good.toml");
+    std::fs::write(&good, "duration = 0.05\n").unwrap();
+    for (file, why) in [
+        ("...toml", "begins with a dot"),
+        ("..toml", "begins with a dot"),
+        (".hidden.toml", "begins with a dot"),
+        ("report.md.toml", "`report.md`"),
+        ("replay.html.toml", "`replay.html`"),
+        ("area_time.png.toml", "`area_time.png`"),
+    ] {
+        let bad = dir.path().join(file);
+        std::fs::write(&bad, "duration = 0.05\n").unwrap();
+        let out = dir.path().join("cmp");
+        let before: Vec<_> = std::fs::read_dir(dir.path()).unwrap().flatten().map(|e| e.file_name()).collect();
+        fails(
+            &["compare", good.to_str().unwrap(), bad.to_str().unwrap(), "--quiet", "--out", out.to_str().unwrap()],
+            &[file, "case name", why, "rename the file"],
+        );
+        let after: Vec<_> = std::fs::read_dir(dir.path()).unwrap().flatten().map(|e| e.file_name()).collect();
+        assert_eq!(before, after, "{file}: nothing written");
+        std::fs::remove_file(&bad).unwrap();
+    }
+    // A name with a dot inside is a folder like any other.
+    let dotted = dir.path().join("v1.2.toml");
+    std::fs::write(&dotted, "duration = 0.05\n").unwrap();
+    let out = dir.path().join("ok");
+    netcast()
+        .args(["compare", good.to_str().unwrap(), dotted.to_str().unwrap(), "--quiet", "--no-replay", "--out"])
+        .arg(&out)
+        .assert()
+        .success();
+    assert!(out.join("v1.2/summary.json").is_file() && out.join("good/summary.json").is_file());
+}

@@ -34,6 +34,26 @@ pub struct CaseResult {
     pub replay: Option<ReplayFrames>,
 }
 
+/// Why `name` cannot be a case's folder `DIR/<name>/` beside a comparison's own
+/// files, if it cannot: empty; hidden (`.`, `..` and `.x` name the parent, `DIR`
+/// itself or a staging folder); a path; or the name of a file at the top of
+/// `DIR` (`report.md`, `replay.html`, a figure such as `area_time.png`).
+pub fn unfit_case_name(name: &str) -> Option<String> {
+    if name.is_empty() {
+        return Some("is empty".into());
+    }
+    if name.starts_with('.') {
+        return Some("begins with a dot (`.` and `..` are folders already, `.x` hidden)".into());
+    }
+    if name.contains(['/', '\\']) {
+        return Some("holds a path separator".into());
+    }
+    let figures = figures::FIGURES.iter().flat_map(|(stem, _)| [format!("{stem}.png"), format!("{stem}.svg")]);
+    let mut top = ["report.md".to_string(), crate::replay::FILE.to_string()].into_iter().chain(figures);
+    top.any(|f| f == name)
+        .then(|| format!("is the name of the comparison's own `{name}` at the top of the output folder"))
+}
+
 /// Runs one case and writes its data files and figures into `dir` (created).
 /// With `replay`, it also keeps the frames of `replay.html` (the caller writes the
 /// page: one case alone, or several on one page). `progress` is told the fraction
