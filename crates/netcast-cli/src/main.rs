@@ -90,8 +90,9 @@ enum SweepCommand {
         /// Output folder.
         #[arg(long, value_name = "DIR")]
         out: PathBuf,
-        #[command(flatten)]
-        study: StudyOptions,
+        /// Write no figures.
+        #[arg(long)]
+        no_figures: bool,
     },
 }
 
@@ -369,8 +370,16 @@ fn run_command(cli: Cli) -> Result<(), Error> {
         stop: netcast_core::stop::Token::default(),
     };
     match cli.command {
-        Command::Sweep(SweepArgs { merge: Some(SweepCommand::Merge { dirs, out, study: s }), .. }) => {
-            study(Ok(netcast_study::cli::Command::Merge { dirs, out, options: options(&s) }))
+        Command::Sweep(SweepArgs { merge: Some(SweepCommand::Merge { dirs, out, no_figures }), .. }) => {
+            // A merge flies nothing: --threads (global) would be read and ignored.
+            study(match cli.threads {
+                Some(_) => Err(netcast_study::cli::merge_takes_no("--threads")),
+                None => Ok(netcast_study::cli::Command::Merge {
+                    dirs,
+                    out,
+                    options: netcast_study::Options { quiet, no_figures, ..Default::default() },
+                }),
+            })
         }
         Command::Sweep(a) => {
             let shard = a.shard.as_deref().map(|s| {
@@ -523,7 +532,7 @@ fn run_command(cli: Cli) -> Result<(), Error> {
                     if path.is_dir() {
                         return Err(Error::write(&path, "the output path is a folder, not a file"));
                     }
-                    std::fs::write(&path, text).map_err(|e| Error::write(&path, e))?;
+                    netcast_io::outdir::write_file(&path, text.as_bytes())?;
                     if !quiet {
                         println!("wrote {}", path.display());
                     }
@@ -688,6 +697,10 @@ fn study(cmd: netcast_study::Result<netcast_study::cli::Command>) -> Result<(), 
         Err(netcast_study::Error::Interrupted { signal, message }) => {
             eprintln!("interrupted by {}: {message}", netcast_core::stop::signal_name(signal));
             std::process::exit(netcast_io::interrupt::exit_code(signal))
+        }
+        Err(e @ netcast_study::Error::Usage(_)) => {
+            eprintln!("error: {e}");
+            std::process::exit(2)
         }
         Err(e) => {
             eprintln!("error: {e}");

@@ -282,6 +282,26 @@ fn write_failure_file_size_limit_midway() {
     assert_eq!(std::fs::read_to_string(out.join("earlier.txt")).unwrap(), "kept");
 }
 
+/// `scenario --out FILE` over an earlier file, under a file-size limit: it wrote
+/// in place and left the first 5 kB of the new file over the old one; the old file
+/// now stays whole, with no temporary file beside it.
+#[test]
+fn write_failure_of_scenario_out_keeps_the_earlier_file() {
+    let dir = tempfile::tempdir().unwrap();
+    let file = dir.path().join("sc.toml");
+    std::fs::write(&file, "duration = 1.0\n").unwrap();
+    let o = under_file_limit(10, &["scenario", "--out", file.to_str().unwrap()]);
+    let err = fails_naming(&o, &file.display().to_string());
+    assert!(err.contains("too large"), "{err}");
+    assert_eq!(std::fs::read_to_string(&file).unwrap(), "duration = 1.0\n");
+    assert!(hidden(dir.path()).is_empty(), "left: {:?}", hidden(dir.path()));
+    // Without the limit it writes the whole file, which reads back.
+    let o = netcast().args(["scenario", "--quiet", "--out"]).arg(&file).output().unwrap();
+    assert!(o.status.success(), "{}", stderr(&o));
+    let o = netcast().arg("check").arg(&file).output().unwrap();
+    assert!(o.status.success(), "{}", stderr(&o));
+}
+
 /// An output path that is a file: refused before anything runs, the file untouched.
 #[test]
 fn write_failure_output_path_is_a_file() {

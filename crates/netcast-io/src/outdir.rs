@@ -168,6 +168,29 @@ impl Drop for Lock {
     }
 }
 
+/// Writes `bytes` to the file `path` atomically: a temporary file `.tmp-PID-NAME`
+/// in the same folder, synced, then renamed over `path`, and the folder synced. A
+/// failed write (a full disk, a file-size limit, a signal) leaves `path` as it
+/// was and no temporary file; the error names `path`.
+pub fn write_file(path: &Path, bytes: &[u8]) -> Result<()> {
+    use std::io::Write;
+    let dir = path.parent().filter(|p| !p.as_os_str().is_empty()).unwrap_or(Path::new("."));
+    let name = path.file_name().map_or_else(|| "file".into(), |n| n.to_string_lossy().into_owned());
+    let tmp = dir.join(format!(".tmp-{}-{name}", std::process::id()));
+    let written = std::fs::File::create(&tmp).and_then(|mut f| {
+        f.write_all(bytes)?;
+        f.sync_all()
+    });
+    if let Err(e) = written.and_then(|()| std::fs::rename(&tmp, path)) {
+        let _ = std::fs::remove_file(&tmp);
+        return Err(Error::write(path, e));
+    }
+    if let Ok(d) = std::fs::File::open(dir) {
+        let _ = d.sync_all();
+    }
+    Ok(())
+}
+
 /// The staging folder of `dest` for this process: `.NAME.partial-PID` beside it.
 pub fn staging_path(dest: &Path) -> PathBuf {
     sibling(dest, "partial")
