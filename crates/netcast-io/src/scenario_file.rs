@@ -69,7 +69,7 @@ impl ScenarioFile {
     pub fn validate(&self, sets: &[String]) -> Result<()> {
         self.scenario.validate().map_err(|e| {
             let key = e.key().to_string();
-            let set = sets.iter().rev().find(|a| split_set(a).is_ok_and(|(k, _)| k == key));
+            let set = sets.iter().rev().find(|a| split_set(a).is_ok_and(|(k, _)| set_covers(k, &key)));
             let origin = match (set, locate(&self.text, &key)) {
                 (Some(a), _) => format!("--set {a}"),
                 (None, Some(at)) => format!("{}:{}", self.path.display(), Location::of(&self.text, at)),
@@ -94,6 +94,14 @@ pub fn with_overrides(scenario: Scenario, sets: &[String]) -> Result<Scenario> {
     file.apply(sets)?;
     file.validate(sets)?;
     Ok(file.scenario)
+}
+
+/// Whether a `--set` of `set` gave `key` its value: the key itself, a table or an
+/// array above it (`net`, `pilots.mass` for `pilots.mass.3`), or every element
+/// of an array (`pilots.mass.*`).
+fn set_covers(set: &str, key: &str) -> bool {
+    let set = set.strip_suffix(".*").unwrap_or(set);
+    key == set || key.strip_prefix(set).is_some_and(|rest| rest.starts_with('.'))
 }
 
 fn split_set(arg: &str) -> Result<(&str, &str)> {
@@ -178,6 +186,41 @@ mod tests {
         let file = ScenarioFile { path: "x.toml".into(), text: text.into(), scenario: toml::from_str(text).unwrap() };
         let msg = file.validate(&[]).unwrap_err().to_string();
         assert!(msg.starts_with("x.toml:3:19: `pilots.mass.2`"), "{msg}");
+    }
+
+    /// A value given by a `--set` of its array, of its table or of every element
+    /// is blamed on that `--set`: it was blamed on the file's value of the key (the
+    /// file holds 1.0 there), or on its default.
+    #[test]
+    fn a_value_set_with_its_array_or_table_is_blamed_on_the_set() {
+        let text = "duration = 1.0\n[pilots]\nmass = [1.0, 1.0, 1.0, 1.0]\n";
+        let origin = |sets: &[&str]| {
+            let sets: Vec<String> = sets.iter().map(|s| s.to_string()).collect();
+            let mut file =
+                ScenarioFile { path: "x.toml".into(), text: text.into(), scenario: toml::from_str(text).unwrap() };
+            file.apply(&sets).unwrap();
+            match file.validate(&sets).unwrap_err() {
+                Error::Invalid { origin, key, .. } => (origin, key),
+                e => panic!("{e}"),
+            }
+        };
+        let array = "pilots.mass=[1,1,1,-1]";
+        assert_eq!(origin(&[array]), (format!("--set {array}"), "pilots.mass.3".into()));
+        assert_eq!(origin(&["pilots.mass.*=-1"]).0, "--set pilots.mass.*=-1");
+        assert_eq!(
+            origin(&["net={nodes_per_edge=0}"]),
+            ("--set net={nodes_per_edge=0}".into(), "net.nodes_per_edge".into())
+        );
+        // Not in the file, set as a whole array: the set, not "its default".
+        assert_eq!(origin(&["target.shape=\"sphere\"", "target.inertia=[0,0,1]"]).0, "--set target.inertia=[0,0,1]");
+        // A set of another key of the same stem is not it; the file's value is.
+        let text2 = "[pilots]\nmass = [1.0, 1.0, 1.0, -1.0]\n";
+        let mut file =
+            ScenarioFile { path: "x.toml".into(), text: text2.into(), scenario: toml::from_str(text2).unwrap() };
+        let sets = vec!["pilots.mass.0=2".to_string()];
+        file.apply(&sets).unwrap();
+        assert!(file.validate(&sets).unwrap_err().to_string().starts_with("x.toml:2:24: `pilots.mass.3`"));
+        assert!(set_covers("pilots.mass", "pilots.mass.3") && !set_covers("pilots.mass.3", "pilots.mass.30"));
     }
 
     #[test]
