@@ -10,7 +10,8 @@
 //! - the first opening: the largest A between the first up-crossing of
 //!   `f_open A_d` (default 50%) and the next down-crossing, refined by a parabola
 //!   through the three samples around the discrete maximum, and its time;
-//! - the largest A of the whole flight and its time.
+//! - the largest A of the whole flight and its time, each discrete maximum refined
+//!   by the same parabola (so that it is never below the first opening's peak).
 
 use serde::{Deserialize, Serialize};
 
@@ -102,6 +103,17 @@ impl WorkingTracker {
                 }
             }
             Some((t0, a0, z0)) => {
+                // A discrete maximum at the previous sample, refined as the first
+                // opening's peak is, so that the flight's largest area is never
+                // below that peak.
+                if let Some((_, am)) = self.prev2 {
+                    if a0 >= am && a0 > a {
+                        let (tp, ap) = parabolic_peak(t0, t - t0, am, a0, a);
+                        if ap > self.max_area.1 {
+                            self.max_area = (tp, ap);
+                        }
+                    }
+                }
                 let ea = self.effective_area;
                 if a0 < ea && a >= ea {
                     let (tc, w) = crossing(t0, a0, t, a, ea);
@@ -161,5 +173,40 @@ impl WorkingTracker {
             s.push(Spell { start_s: ts, end_s: t, distance_m: z - zs, open_at_end: true });
         }
         s
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The flight's largest area is refined at its discrete maximum as the first
+    /// opening's peak is, so it is never below it: on samples of a parabola whose
+    /// vertex falls between samples the discrete maximum was kept, below the
+    /// refined peak (the capture scenarios' summaries had `peak_area_m2` above
+    /// `max_area_m2` by 7e-9 m^2). Both now find the vertex exactly.
+    #[test]
+    fn the_largest_area_is_refined_and_never_below_the_first_peak() {
+        let area = |t: f64| 100.0 - 40.0 * (t - 1.013) * (t - 1.013);
+        let mut w = WorkingTracker::new(80.0, 50.0);
+        for k in 0..=300 {
+            let t = k as f64 * 0.01;
+            w.push(t, area(t), t);
+        }
+        let (tp, ap) = w.first_peak.unwrap();
+        let (tm, am) = w.max_area;
+        assert!(am >= ap, "max {am} below the peak {ap}");
+        assert!((tm - 1.013).abs() < 1e-12 && (am - 100.0).abs() < 1e-12, "max ({tm}, {am})");
+        assert!((tp - 1.013).abs() < 1e-12 && (ap - 100.0).abs() < 1e-12, "peak ({tp}, {ap})");
+        // A later, higher opening is the flight's largest, refined too.
+        let mut w = WorkingTracker::new(80.0, 50.0);
+        for k in 0..=600 {
+            let t = k as f64 * 0.01;
+            let a = if t < 3.0 { area(t) } else { 120.0 - 40.0 * (t - 4.507) * (t - 4.507) };
+            w.push(t, a.max(0.0), t);
+        }
+        let (tm, am) = w.max_area;
+        assert!((tm - 4.507).abs() < 1e-12 && (am - 120.0).abs() < 1e-12, "max ({tm}, {am})");
+        assert!(w.first_peak.unwrap().1 < 100.0 + 1e-12);
     }
 }
