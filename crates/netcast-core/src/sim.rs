@@ -1255,8 +1255,9 @@ impl<R: Real> Simulation<R> {
             max_area_time_s: tracker.max_area.0,
             effective_time_s: first.map_or(0.0, |s| s.end_s - s.start_s),
             effective_distance_m: first.map_or(0.0, |s| s.distance_m),
-            effective_time_total_s: spells.iter().map(|s| s.end_s - s.start_s).sum(),
-            effective_distance_total_m: spells.iter().map(|s| s.distance_m).sum(),
+            // From +0 (an empty f64 sum is -0, which the summary wrote as -0.0).
+            effective_time_total_s: spells.iter().fold(0.0, |t, s| t + (s.end_s - s.start_s)),
+            effective_distance_total_m: spells.iter().fold(0.0, |d, s| d + s.distance_m),
             spells,
             final_com: com.lane::<R>(k),
             max_tension_n: self.flight_tension[k],
