@@ -43,6 +43,14 @@ impl ScenarioFile {
             let at = e.span().map_or(0, |s| s.start);
             let key = key_at(&text, at);
             let mut message = e.message().trim().lines().map(str::trim).collect::<Vec<_>>().join("; ");
+            if message.is_empty() {
+                // The parser gives no words for a value cut off by the end of the text.
+                message = if at >= text.trim_end().len() {
+                    "the text ends where a value was expected".into()
+                } else {
+                    "not valid TOML here".into()
+                };
+            }
             if let Some(d) = key.as_deref().and_then(doc_of) {
                 message.push_str(&format!(" (unit {}; allowed {})", d.unit, d.allowed));
             }
@@ -186,6 +194,16 @@ mod tests {
         let file = ScenarioFile { path: "x.toml".into(), text: text.into(), scenario: toml::from_str(text).unwrap() };
         let msg = file.validate(&[]).unwrap_err().to_string();
         assert!(msg.starts_with("x.toml:3:19: `pilots.mass.2`"), "{msg}");
+    }
+
+    /// A value cut off by the end of the file was refused with an empty message
+    /// (`x.toml:1:12: `).
+    #[test]
+    fn a_value_cut_off_by_the_end_of_the_file_is_named() {
+        for text in ["duration = ", "duration =", "[net]\nnodes_per_edge = "] {
+            let msg = ScenarioFile::parse("x.toml".into(), text.into()).unwrap_err().to_string();
+            assert!(msg.starts_with("x.toml:") && msg.ends_with("the text ends where a value was expected"), "{msg}");
+        }
     }
 
     /// A value given by a `--set` of its array, of its table or of every element
