@@ -88,17 +88,19 @@ pub fn remove_stale(parent: &Path) -> Vec<PathBuf> {
     staged.sort();
     for (old, path, dest) in staged {
         if old && !dest.exists() {
+            // An earlier result with nothing in its place: put back, or left to the
+            // live process that holds the lock of its destination.
             let name = dest.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default();
-            let holder = lock_holder(&parent.join(format!(".{name}.lock")));
-            let free = match holder {
+            let free = match lock_holder(&parent.join(format!(".{name}.lock"))) {
                 None => true,
                 Some(pid) => pid == std::process::id(),
             };
-            if free && std::fs::rename(&path, &dest).is_ok() {
-                continue;
+            if free {
+                let _ = std::fs::rename(&path, &dest);
             }
+            continue;
         }
-        if !(old && !dest.exists()) && std::fs::remove_dir_all(&path).is_ok() {
+        if std::fs::remove_dir_all(&path).is_ok() {
             removed.push(path);
         }
     }

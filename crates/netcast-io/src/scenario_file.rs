@@ -41,7 +41,7 @@ impl ScenarioFile {
     pub fn parse(path: PathBuf, text: String) -> Result<ScenarioFile> {
         let scenario = toml::from_str::<Scenario>(&text).map_err(|e| {
             let at = e.span().map_or(0, |s| s.start);
-            let key = key_at(&text, at);
+            let key = key_at(&text, at).or_else(|| key_by_line(&text, at));
             let mut message = e.message().trim().lines().map(str::trim).collect::<Vec<_>>().join("; ");
             if message.is_empty() {
                 // The parser gives no words for a value cut off by the end of the text.
@@ -160,6 +160,31 @@ fn key_at(text: &str, at: usize) -> Option<String> {
     walk(doc.as_item(), at, &mut path).then(|| path.join("."))
 }
 
+/// The dotted key of the line holding byte offset `at`, read from the text alone
+/// (`key = value` under the last `[table]` header), for a value that the TOML
+/// parser refuses and so cannot place (a number out of range, `1e400`).
+fn key_by_line(text: &str, at: usize) -> Option<String> {
+    let at = at.min(text.len());
+    let start = text[..at].rfind('\n').map_or(0, |i| i + 1);
+    let line = text[start..].lines().next()?;
+    let (key, _) = line.split_once('=')?;
+    let bare = |k: &str| !k.is_empty() && k.bytes().all(|b| b.is_ascii_alphanumeric() || b"_-.".contains(&b));
+    let key = key.trim();
+    if !bare(key) {
+        return None;
+    }
+    let table = text[..start].lines().rev().find_map(|l| {
+        let l = l.trim();
+        let name = l.strip_prefix('[')?.strip_suffix(']')?;
+        (!name.starts_with('[')).then(|| name.trim().to_string())
+    });
+    Some(match table {
+        Some(t) if bare(&t) => format!("{t}.{key}"),
+        Some(_) => return None,
+        None => key.to_string(),
+    })
+}
+
 /// The byte offset of a dotted key's value in the text (or of its key).
 fn locate(text: &str, key: &str) -> Option<usize> {
     let doc = ImDocument::parse(text).ok()?;
@@ -196,13 +221,28 @@ mod tests {
         assert!(msg.starts_with("x.toml:3:19: `pilots.mass.2`"), "{msg}");
     }
 
+    /// A number the parser refuses (out of range) could not be placed by key: the
+    /// message gave the line and column alone. The key is now read from the line.
+    #[test]
+    fn a_number_out_of_range_names_its_key() {
+        let cases = [
+            ("duration = 1e400\n", "key `duration`"),
+            ("[net]\nnodes_per_edge = 99999999999999999999\n", "key `net.nodes_per_edge`"),
+            ("[pilots]\nmass = [1.0, 1e999, 1.0, 1.0]\n", "key `pilots.mass`"),
+        ];
+        for (text, key) in cases {
+            let msg = ScenarioFile::parse("x.toml".into(), text.into()).unwrap_err().to_string();
+            assert!(msg.contains(key) && msg.contains("allowed"), "{msg}");
+        }
+    }
+
     /// A value cut off by the end of the file was refused with an empty message
     /// (`x.toml:1:12: `).
     #[test]
     fn a_value_cut_off_by_the_end_of_the_file_is_named() {
         for text in ["duration = ", "duration =", "[net]\nnodes_per_edge = "] {
             let msg = ScenarioFile::parse("x.toml".into(), text.into()).unwrap_err().to_string();
-            assert!(msg.starts_with("x.toml:") && msg.ends_with("the text ends where a value was expected"), "{msg}");
+            assert!(msg.starts_with("x.toml:") && msg.contains("the text ends where a value was expected"), "{msg}");
         }
     }
 
