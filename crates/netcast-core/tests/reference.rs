@@ -232,9 +232,7 @@ fn node_kinds_follow_the_index_layout() {
 /// f64 sum is -0, which the summary wrote as `-0.0`.
 #[test]
 fn a_flight_without_a_spell_totals_positive_zero() {
-    let mut s = Scenario::default();
-    s.duration = 0.05;
-    let m = run(&s);
+    let m = run(&Scenario { duration: 0.05, ..Scenario::default() });
     assert!(m.spells.is_empty(), "no spell by 0.05 s");
     for total in [m.effective_time_total_s, m.effective_distance_total_m] {
         assert!(total == 0.0 && total.is_sign_positive(), "{total:?}");
