@@ -78,6 +78,20 @@ def _progress(progress: Progress, label: str) -> Optional[Callable[[float], Any]
     raise TypeError(f"progress: expected a bool or a callable taking the fraction done, not {type(progress).__name__}")
 
 
+def _scenario(s: Optional[Scenario], function: str) -> Scenario:
+    """The scenario argument ``s`` of ``function``: a Scenario, or None for the
+    reference; anything else is a TypeError naming ``s``."""
+    if s is None:
+        return Scenario()
+    if isinstance(s, Scenario):
+        return s
+    hint = ""
+    if isinstance(s, (str, os.PathLike)):
+        hint = f" (to fly a scenario file: netcast.{function}(netcast.Scenario.from_toml({os.fspath(s)!r})))"
+    what = f"expected a netcast.Scenario (or None: the reference), not {type(s).__name__}"
+    raise TypeError(f"netcast.{function}(): s: {what}{hint}")
+
+
 def _pandas():
     try:
         import pandas
@@ -203,7 +217,8 @@ def run(s: Optional[Scenario] = None, *, threads: Optional[int] = None, progress
     returns its :class:`Run`.
 
     Args:
-        s: the scenario; None is ``Scenario()``.
+        s: the scenario; None is ``Scenario()`` (anything else than a Scenario
+            or None: TypeError).
         threads: worker threads that split a large net's force passes (None: one
             per core; >= 1). Results are the same bits on any count.
         progress: True shows a percentage on sys.stderr; a callable is told the
@@ -214,11 +229,12 @@ def run(s: Optional[Scenario] = None, *, threads: Optional[int] = None, progress
     (KeyboardInterrupt) and the interpreter goes on.
 
     Raises:
+        ScenarioError: ``threads`` out of range (a bool or a float: TypeError).
         SimulationError: the state became non-finite or the energy budget broke
             (``time_s``, ``element``, ``suggested_dt_s`` say when, where and what
             step to try).
     """
-    s = Scenario() if s is None else s
+    s = _scenario(s, "run")
     return Run(s, _netcast.run(s, threads, _progress(progress, s.name)))
 
 
@@ -228,7 +244,7 @@ def paper(s: Optional[Scenario] = None, *, threads: Optional[int] = None, progre
     keyed by case name, in order: ``no-control``, ``belts``, ``brake``, ``both``.
     ``threads`` and ``progress`` (told the mean fraction done) as for :func:`run`.
     """
-    s = Scenario() if s is None else s
+    s = _scenario(s, "paper")
     cases = dict(s.paper_cases())
     parts = _netcast.paper(s, threads, _progress(progress, "paper"))
     return {name: Run(cases[name], p) for name, p in parts.items()}
@@ -252,11 +268,14 @@ def ensemble(
             ``seed``, the same in an ensemble of any size.
         seed: the seed of the draws, 0 to 2**64 - 1.
         lanes: flights per SIMD vector: "auto", 1, 2, 4 or 8 (the same bits at
-            every width).
+            every width; None is refused).
         threads, progress: as for :func:`run` (progress is told the fraction of
             the flights done).
+
+    A whole-number argument out of its range raises ScenarioError naming it (a
+    bool or a float: TypeError).
     """
-    s = Scenario() if s is None else s
+    s = _scenario(s, "ensemble")
     return Ensemble(_netcast.ensemble(s, flights, seed, lanes, threads, _progress(progress, "ensemble")))
 
 
@@ -287,9 +306,10 @@ def sweep(
     pandas DataFrame when ``as_frame``.
 
     Args:
-        threads: worker threads (None: one per core).
-        lanes: flights per SIMD vector: "auto", 1, 2, 4 or 8.
-        limit: run at most this many new runs (the same call resumes).
+        threads: worker threads (None: one per core, else >= 1).
+        lanes: flights per SIMD vector: "auto", 1, 2, 4 or 8 (not None).
+        limit: run at most this many new runs, >= 0 (None: no limit; the same
+            call resumes).
         figures: write the study's figures.
         quiet: print no line per run on stderr.
 

@@ -17,11 +17,14 @@ TIMESERIES_COLUMNS: List[str]
 MAX_FLIGHTS: int
 
 Progress = Union[bool, Callable[[float], Any], None]
-Value = Union[float, int, bool, str, List[Any]]
+#: A key's value: numpy scalars and arrays are taken as the int, float, bool or list
+#: they hold (None and dicts have no TOML form: refused, naming the key).
+Value = Union[float, int, bool, str, List[Any], np.integer[Any], np.floating[Any], np.bool_, npt.NDArray[Any]]
 
 class ScenarioError(ValueError):
     """A scenario, key, value, scenario file or study plan was refused; the
-    message is the command line's, naming the key or the file and what is allowed."""
+    message is the command line's, naming the key or the file and what is allowed.
+    Also an argument out of its range (flights, seed, threads, limit), naming it."""
 
 class SimulationError(RuntimeError):
     """A flight stopped: a non-finite state or a broken energy budget."""
@@ -49,7 +52,9 @@ class Scenario:
         file, line, column and key."""
     def set(self, key: str, value: Value) -> None:
         """Sets a key as ``--set key=value`` does and validates (a str is the
-        command line's text); on an error nothing changes."""
+        command line's text; a numpy integer is an int, a numpy bool a bool; an int
+        beyond 64 bits is a float for a float key); on an error nothing changes.
+        None or a dict raises ScenarioError naming the key."""
     def update(self, values: Mapping[str, Value]) -> None:
         """Sets several keys, validating once at the end."""
     def get(self, key: str) -> Value:
@@ -110,10 +115,11 @@ class Ensemble:
         """The flights as a pandas DataFrame (needs pandas)."""
 
 def run(s: Optional[Scenario] = None, *, threads: Optional[int] = None, progress: Progress = False) -> Run:
-    """Flies one scenario (default the reference) with the GIL released; Ctrl-C
-    raises KeyboardInterrupt within a second. ``threads``: workers (None: one per
-    core); ``progress``: True for a percentage on stderr, or a callable told the
-    fraction done."""
+    """Flies one scenario (default the reference; anything but a Scenario or None
+    raises TypeError) with the GIL released; Ctrl-C raises KeyboardInterrupt
+    within a second. ``threads``: workers (None: one per core, else >= 1: out of
+    range, ScenarioError; a bool, TypeError); ``progress``: True for a percentage
+    on stderr, or a callable told the fraction done."""
 
 def paper(s: Optional[Scenario] = None, *, threads: Optional[int] = None, progress: Progress = False) -> Dict[str, Run]:
     """The paper's four cases (no-control, belts, brake, both), flown side by side."""
@@ -127,7 +133,9 @@ def ensemble(
     threads: Optional[int] = None,
     progress: Progress = False,
 ) -> Ensemble:
-    """``flights`` draws (1 to 100,000) of the launch scatter of ``seed``."""
+    """``flights`` draws (1 to 100,000) of the launch scatter of ``seed`` (0 to
+    2**64 - 1); out of range, ScenarioError naming the argument; a bool, TypeError.
+    ``lanes``: "auto", 1, 2, 4 or 8 (None is refused)."""
 
 @overload
 def sweep(

@@ -23,9 +23,9 @@ use netcast_io::scenario_file::{self, ScenarioFile};
 use netcast_io::writers::{self, SummaryFile, TIMESERIES_COLUMNS};
 use numpy::ndarray::{Array2, Array3};
 use numpy::{IntoPyArray, PyArray1};
-use pyo3::exceptions::{PyKeyboardInterrupt, PyOSError, PyRuntimeError, PyValueError};
+use pyo3::exceptions::{PyKeyboardInterrupt, PyOSError, PyRuntimeError, PyTypeError, PyValueError};
 use pyo3::prelude::*;
-use pyo3::types::{PyDict, PyList, PyString};
+use pyo3::types::{PyBool, PyDict, PyList, PyString};
 use pyo3::IntoPyObjectExt;
 use rayon::prelude::*;
 use std::path::PathBuf;
@@ -38,7 +38,7 @@ pyo3::create_exception!(
     netcast,
     ScenarioError,
     PyValueError,
-    "A scenario, a key, a value, a scenario file or a study plan was refused; the message is the command line's, naming the key or the file and what is allowed."
+    "A scenario, a key, a value, a scenario file or a study plan was refused, or an argument out of its range (flights, seed, threads, limit); the message is the command line's, naming the key, the file or the argument and what is allowed."
 );
 pyo3::create_exception!(
     netcast,
@@ -155,7 +155,6 @@ where
     F: FnOnce(&Token) -> T + Send,
 {
     let pool = match threads {
-        Some(0) => return Err(PyValueError::new_err("threads = 0: allowed a whole number >= 1 (None: one per core)")),
         Some(n) => Some(
             rayon::ThreadPoolBuilder::new()
                 .num_threads(n)
@@ -221,38 +220,124 @@ fn toml_to_py(py: Python<'_>, v: &toml::Value) -> PyResult<Py<PyAny>> {
 }
 
 /// A Python value as the text of a `--set key=value` value: a str is the command
-/// line's text as it is (`"paper"`, `"12"`); a bool, int, float or list becomes
-/// its TOML form.
-fn py_to_set_text(v: &Bound<'_, PyAny>) -> PyResult<String> {
+/// line's text as it is (`"paper"`, `"12"`); a bool, int, float or list (numpy's
+/// scalars and arrays too) becomes its TOML form. `slot` is the key's present
+/// value, which says whether an int too large for TOML's 64 bits can be a float.
+/// A refusal names the key and quotes the value given.
+fn py_to_set_text(key: &str, v: &Bound<'_, PyAny>, slot: Option<&toml::Value>) -> PyResult<String> {
     if let Ok(s) = v.cast::<PyString>() {
         return s.extract::<String>();
     }
-    toml_text(v)
+    toml_text(key, v, slot)?.map_err(|reason| {
+        ScenarioError::new_err(format!(
+            "`{key}` = {}: {reason}",
+            v.repr().map_or_else(|_| "?".into(), |r| r.to_string())
+        ))
+    })
 }
 
-fn toml_text(v: &Bound<'_, PyAny>) -> PyResult<String> {
+/// Whether `v` is a bool, Python's or numpy's.
+fn is_bool(v: &Bound<'_, PyAny>) -> PyResult<bool> {
+    Ok(v.is_instance_of::<PyBool>() || v.is_instance(&v.py().import("numpy")?.getattr("bool_")?)?)
+}
+
+/// Whether `v` is an instance of `module.name` (an abstract base class of the
+/// standard library: `numbers.Integral`, `collections.abc.Mapping`).
+fn is_a(v: &Bound<'_, PyAny>, module: &str, name: &str) -> PyResult<bool> {
+    v.is_instance(&v.py().import(module)?.getattr(name)?)
+}
+
+/// The TOML form of a value, or why it has none (Ok(Err(reason))).
+fn toml_text(key: &str, v: &Bound<'_, PyAny>, slot: Option<&toml::Value>) -> PyResult<Result<String, String>> {
+    let kind = || v.get_type().name().map_or_else(|_| "?".into(), |n| n.to_string());
     if let Ok(s) = v.cast::<PyString>() {
-        return Ok(toml::Value::String(s.extract::<String>()?).to_string());
+        return Ok(Ok(toml::Value::String(s.extract::<String>()?).to_string()));
     }
-    if let Ok(b) = v.extract::<bool>() {
-        if v.is_instance_of::<pyo3::types::PyBool>() {
-            return Ok(b.to_string());
+    if v.is_instance_of::<PyDict>() || is_a(v, "collections.abc", "Mapping")? {
+        return Ok(Err(match slot {
+            Some(toml::Value::Table(t)) => format!(
+                "a {} is not a value: set each key of `{key}` by its dotted path (`{key}.{}`), several at once with update()",
+                kind(),
+                t.keys().next().map_or("name", |k| k.as_str())
+            ),
+            _ => format!("a {} is not a value: give a number, a bool, a str or a list", kind()),
+        }));
+    }
+    if is_bool(v)? {
+        return Ok(Ok(v.is_truthy()?.to_string()));
+    }
+    if is_a(v, "numbers", "Integral")? {
+        let i = v.py().import("operator")?.getattr("index")?.call1((v,))?;
+        if let Ok(n) = i.extract::<i64>() {
+            return Ok(Ok(n.to_string()));
         }
+        // Beyond TOML's 64-bit integers: a float key takes it as a float.
+        return Ok(match slot {
+            Some(toml::Value::Float(_)) => match i.extract::<f64>() {
+                Ok(f) => Ok(toml::Value::Float(f).to_string()),
+                Err(_) => Err("too large for a float (a float is below 1.8e308)".to_string()),
+            },
+            Some(toml::Value::Integer(_)) => {
+                let allowed = netcast_io::keys::doc_of(key).map_or("an integer", |d| d.allowed);
+                Err(format!("allowed {allowed} (a whole number this large does not fit in 64 bits)"))
+            }
+            _ => Ok(i.str()?.to_string()),
+        });
     }
-    if v.is_instance_of::<pyo3::types::PyInt>() {
-        return Ok(v.extract::<i64>()?.to_string());
-    }
-    if let Ok(f) = v.extract::<f64>() {
-        return Ok(toml::Value::Float(f).to_string());
+    if is_a(v, "numbers", "Real")? {
+        return Ok(Ok(toml::Value::Float(v.extract::<f64>()?).to_string()));
     }
     if let Ok(items) = v.try_iter() {
-        let parts = items.map(|x| toml_text(&x?)).collect::<PyResult<Vec<_>>>()?;
-        return Ok(format!("[{}]", parts.join(", ")));
+        let mut parts = Vec::new();
+        for (n, x) in items.enumerate() {
+            let element = match slot {
+                Some(toml::Value::Array(a)) => a.get(n).or(a.first()),
+                _ => None,
+            };
+            match toml_text(key, &x?, element)? {
+                Ok(t) => parts.push(t),
+                Err(reason) => return Ok(Err(format!("element {n}: {reason}"))),
+            }
+        }
+        return Ok(Ok(format!("[{}]", parts.join(", "))));
     }
-    Err(ScenarioError::new_err(format!(
-        "a value of type {} has no TOML form: give a number, a bool, a str or a list",
-        v.get_type().name()?
-    )))
+    if let Ok(f) = v.extract::<f64>() {
+        return Ok(Ok(toml::Value::Float(f).to_string()));
+    }
+    Ok(Err(format!("a value of type {} has no TOML form: give a number, a bool, a str or a list", kind())))
+}
+
+// ---------------------------------------------------------------- arguments
+
+/// A whole-number argument (`threads`, `flights`, `seed`, `limit`) from `lo` to
+/// `hi`: an int or a numpy integer. A bool or a non-integer is a TypeError, a
+/// number out of range a ScenarioError, both naming the argument and `allowed`.
+fn whole_arg(name: &str, what: &str, v: &Bound<'_, PyAny>, lo: u64, hi: u64, allowed: &str) -> PyResult<u64> {
+    if is_bool(v)? {
+        return Err(PyTypeError::new_err(format!("{name} = {}: a bool is not {what}: {allowed}", v.repr()?)));
+    }
+    if !is_a(v, "numbers", "Integral")? {
+        return Err(PyTypeError::new_err(format!(
+            "{name} = {}: a {} is not {what}: {allowed}",
+            v.repr()?,
+            v.get_type().name()?
+        )));
+    }
+    let i = v.py().import("operator")?.getattr("index")?.call1((v,))?;
+    match i.extract::<u64>() {
+        Ok(n) if (lo..=hi).contains(&n) => Ok(n),
+        _ => Err(ScenarioError::new_err(format!("{name} = {}: {allowed}", i.str()?))),
+    }
+}
+
+/// The `threads` argument: None (one per core) or a whole number >= 1.
+fn threads_arg(threads: Option<&Bound<'_, PyAny>>) -> PyResult<Option<usize>> {
+    threads
+        .map(|t| {
+            let allowed = "allowed a whole number >= 1 (None: one per core)";
+            whole_arg("threads", "a thread count", t, 1, usize::MAX as u64, allowed).map(|n| n as usize)
+        })
+        .transpose()
 }
 
 // ---------------------------------------------------------------- the scenario
@@ -311,7 +396,7 @@ impl PyScenario {
     /// scenario: on an error (ScenarioError, naming the key and what is allowed) the
     /// scenario is left as it was.
     fn set(&mut self, key: &str, value: &Bound<'_, PyAny>) -> PyResult<()> {
-        let text = py_to_set_text(value)?;
+        let text = py_to_set_text(key, value, self.inner.get(key).ok().as_ref())?;
         self.update_pairs(&[(key.to_string(), text)])
     }
 
@@ -321,7 +406,9 @@ impl PyScenario {
     fn update(&mut self, values: &Bound<'_, PyDict>) -> PyResult<()> {
         let mut pairs = Vec::new();
         for (k, v) in values.iter() {
-            pairs.push((k.extract::<String>()?, py_to_set_text(&v)?));
+            let key = k.extract::<String>()?;
+            let text = py_to_set_text(&key, &v, self.inner.get(&key).ok().as_ref())?;
+            pairs.push((key, text));
         }
         self.update_pairs(&pairs)
     }
@@ -510,9 +597,10 @@ fn flight_to_py(py: Python<'_>, f: Flight) -> PyResult<Py<PyAny>> {
 fn run(
     py: Python<'_>,
     scenario: PyRef<'_, PyScenario>,
-    threads: Option<usize>,
+    threads: Option<&Bound<'_, PyAny>>,
     progress: Option<Py<PyAny>>,
 ) -> PyResult<Py<PyAny>> {
+    let threads = threads_arg(threads)?;
     let (name, s) = (scenario.name.clone(), scenario.inner.clone());
     drop(scenario);
     let token = Token::default();
@@ -531,9 +619,10 @@ fn run(
 fn paper(
     py: Python<'_>,
     scenario: PyRef<'_, PyScenario>,
-    threads: Option<usize>,
+    threads: Option<&Bound<'_, PyAny>>,
     progress: Option<Py<PyAny>>,
 ) -> PyResult<Py<PyAny>> {
+    let threads = threads_arg(threads)?;
     let cases = scenario.inner.paper_cases();
     drop(scenario);
     let token = Token::default();
@@ -566,7 +655,14 @@ fn paper(
     Ok(out.into_any().unbind())
 }
 
+/// The `lanes` argument: "auto", 1, 2, 4 or 8 (None is refused: the default is "auto").
 fn lanes_of(lanes: &Bound<'_, PyAny>) -> PyResult<Lanes> {
+    if lanes.is_none() || is_bool(lanes)? {
+        return Err(PyTypeError::new_err(format!(
+            "lanes = {}: allowed \"auto\", 1, 2, 4 or 8 (the default is \"auto\")",
+            lanes.repr()?
+        )));
+    }
     let text = lanes.str()?.to_string();
     Lanes::parse(&text).map_err(|e| PyValueError::new_err(format!("lanes: {e}")))
 }
@@ -575,23 +671,24 @@ fn lanes_of(lanes: &Bound<'_, PyAny>) -> PyResult<Lanes> {
 /// --ensemble K --seed S` does; returns the text of ensemble.json and the table of
 /// flights.csv.
 #[pyfunction]
-#[pyo3(name = "ensemble", signature = (scenario, flights, seed=0, lanes=None, threads=None, progress=None))]
+#[pyo3(name = "ensemble", signature = (scenario, flights, seed, lanes, threads=None, progress=None))]
 fn fly_ensemble(
     py: Python<'_>,
     scenario: PyRef<'_, PyScenario>,
-    flights: i64,
-    seed: u64,
-    lanes: Option<&Bound<'_, PyAny>>,
-    threads: Option<usize>,
+    flights: &Bound<'_, PyAny>,
+    seed: &Bound<'_, PyAny>,
+    lanes: &Bound<'_, PyAny>,
+    threads: Option<&Bound<'_, PyAny>>,
     progress: Option<Py<PyAny>>,
 ) -> PyResult<Py<PyAny>> {
-    if !(1..=ensemble::MAX_FLIGHTS as i64).contains(&flights) {
-        return Err(ScenarioError::new_err(format!(
-            "flights = {flights}: allowed a whole number of flights from 1 to {} (netcast.run flies the nominal flight)",
-            ensemble::MAX_FLIGHTS
-        )));
-    }
-    let lanes = lanes.map(lanes_of).transpose()?.unwrap_or_default();
+    let allowed = format!(
+        "allowed a whole number of flights from 1 to {} (netcast.run flies the nominal flight)",
+        ensemble::MAX_FLIGHTS
+    );
+    let flights = whole_arg("flights", "a flight count", flights, 1, ensemble::MAX_FLIGHTS as u64, &allowed)? as usize;
+    let seed = whole_arg("seed", "a seed", seed, 0, u64::MAX, "allowed a whole number from 0 to 2**64 - 1")?;
+    let threads = threads_arg(threads)?;
+    let lanes = lanes_of(lanes)?;
     let cases = [(scenario.name.clone(), scenario.inner.clone())];
     drop(scenario);
     ensemble::preflight(&cases).map_err(io_error)?;
@@ -601,7 +698,7 @@ fn fly_ensemble(
     let total = flights as f64;
     let e = detached(py, threads, &token, |token| {
         let on_done = || progress.tell((count.fetch_add(1, Ordering::Relaxed) + 1) as f64 / total);
-        ensemble::fly(&cases, flights as usize, seed, lanes, &on_done, token).remove(0)
+        ensemble::fly(&cases, flights, seed, lanes, &on_done, token).remove(0)
     })?;
     if let Some(err) = progress.take_error() {
         return Err(err);
@@ -629,25 +726,22 @@ fn fly_ensemble(
 
 /// The options of a study from the keyword arguments.
 fn study_options(
-    threads: Option<usize>,
-    lanes: Option<&Bound<'_, PyAny>>,
-    limit: Option<usize>,
+    threads: Option<&Bound<'_, PyAny>>,
+    lanes: &Bound<'_, PyAny>,
+    limit: Option<&Bound<'_, PyAny>>,
     figures: bool,
     quiet: bool,
     token: &Token,
 ) -> PyResult<netcast_study::Options> {
-    if threads == Some(0) {
-        return Err(PyValueError::new_err("threads = 0: allowed a whole number >= 1 (None: one per core)"));
-    }
-    Ok(netcast_study::Options {
-        shard: None,
-        threads,
-        limit,
-        quiet,
-        no_figures: !figures,
-        lanes: lanes.map(lanes_of).transpose()?.unwrap_or_default(),
-        stop: token.clone(),
-    })
+    let threads = threads_arg(threads)?;
+    let lanes = lanes_of(lanes)?;
+    let limit = limit
+        .map(|l| {
+            let allowed = "allowed a whole number >= 0 (None: no limit)";
+            whole_arg("limit", "a run count", l, 0, usize::MAX as u64, allowed).map(|n| n as usize)
+        })
+        .transpose()?;
+    Ok(netcast_study::Options { shard: None, threads, limit, quiet, no_figures: !figures, lanes, stop: token.clone() })
 }
 
 fn table_to_py(py: Python<'_>, t: netcast_study::runner::ResultsTable, complete: bool) -> PyResult<Py<PyAny>> {
@@ -661,15 +755,15 @@ fn table_to_py(py: Python<'_>, t: netcast_study::runner::ResultsTable, complete:
 /// Runs a sweep plan into `out`, as `netcast sweep PLAN --out DIR` does; returns
 /// the table of its results.csv.
 #[pyfunction]
-#[pyo3(signature = (plan, out, threads=None, lanes=None, limit=None, figures=true, quiet=true))]
+#[pyo3(signature = (plan, out, threads, lanes, limit=None, figures=true, quiet=true))]
 #[allow(clippy::too_many_arguments)]
 fn sweep(
     py: Python<'_>,
     plan: PathBuf,
     out: PathBuf,
-    threads: Option<usize>,
-    lanes: Option<&Bound<'_, PyAny>>,
-    limit: Option<usize>,
+    threads: Option<&Bound<'_, PyAny>>,
+    lanes: &Bound<'_, PyAny>,
+    limit: Option<&Bound<'_, PyAny>>,
     figures: bool,
     quiet: bool,
 ) -> PyResult<Py<PyAny>> {
@@ -683,15 +777,15 @@ fn sweep(
 /// Runs an optimisation plan into `out`, as `netcast optimize PLAN --out DIR`
 /// does; returns the table of its results.csv.
 #[pyfunction]
-#[pyo3(signature = (plan, out, threads=None, lanes=None, limit=None, figures=true, quiet=true))]
+#[pyo3(signature = (plan, out, threads, lanes, limit=None, figures=true, quiet=true))]
 #[allow(clippy::too_many_arguments)]
 fn optimize(
     py: Python<'_>,
     plan: PathBuf,
     out: PathBuf,
-    threads: Option<usize>,
-    lanes: Option<&Bound<'_, PyAny>>,
-    limit: Option<usize>,
+    threads: Option<&Bound<'_, PyAny>>,
+    lanes: &Bound<'_, PyAny>,
+    limit: Option<&Bound<'_, PyAny>>,
     figures: bool,
     quiet: bool,
 ) -> PyResult<Py<PyAny>> {

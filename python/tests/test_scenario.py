@@ -2,6 +2,7 @@
 
 import pathlib
 
+import numpy as np
 import pytest
 
 import netcast
@@ -113,3 +114,70 @@ def test_a_flight_refused_before_it_starts_is_refused_alone_and_as_an_ensemble()
     for fly in (lambda: netcast.run(s), lambda: netcast.ensemble(s, flights=2)):
         with pytest.raises(netcast.ScenarioError, match="`target.position`.*clears the folded net"):
             fly()
+
+
+def test_a_big_int_is_a_float_for_a_float_key_and_refused_by_name_for_an_integer_key():
+    s = netcast.Scenario()
+    s.set("belts.force", 10**30)
+    assert s["belts.force"] == 1e30
+    s.set("pilots.mass", [2**70, 1, 1, 1])
+    assert s["pilots.mass"] == [float(2**70), 1.0, 1.0, 1.0]
+    s["belts.force"] = 2**64
+    assert s["belts.force"] == float(2**64)
+    with pytest.raises(netcast.ScenarioError) as e:
+        s.set("belts.force", 10**400)
+    assert str(e.value).startswith(f"`belts.force` = {10**400}: too large for a float")
+    with pytest.raises(netcast.ScenarioError) as e:
+        s.update({"net.nodes_per_edge": 10**30})
+    assert str(e.value).startswith(f"`net.nodes_per_edge` = {10**30}: allowed integer 2..=1000")
+    assert s["belts.force"] == float(2**64) and s["net.nodes_per_edge"] == 10, "a refused value changes nothing"
+
+
+def test_a_value_without_a_toml_form_is_refused_naming_the_key():
+    s = netcast.Scenario()
+    with pytest.raises(netcast.ScenarioError) as e:
+        s.set("belts.force", None)
+    assert str(e.value).startswith("`belts.force` = None: a value of type NoneType has no TOML form")
+    with pytest.raises(netcast.ScenarioError) as e:
+        s.update({"brake.force": 3.0, "pilots.speed": [20.0, None, 20.0, 20.0]})
+    assert str(e.value).startswith("`pilots.speed` = [20.0, None, 20.0, 20.0]: element 1: a value of type NoneType")
+    assert s["belts.force"] == 10.0 and s["brake.force"] == 2.0
+
+
+def test_a_dict_is_not_a_value():
+    # A key holds one value: a dict (a TOML table) is refused naming the key.
+    s = netcast.Scenario()
+    for value in ({"a": 1}, {}):
+        with pytest.raises(netcast.ScenarioError) as e:
+            s.set("belts.force", value)
+        assert str(e.value) == (
+            f"`belts.force` = {value!r}: a dict is not a value: give a number, a bool, a str or a list"
+        )
+    with pytest.raises(netcast.ScenarioError) as e:
+        s.update({"net": {"nodes_per_edge": 12}})
+    message = "`net` = {'nodes_per_edge': 12}: a dict is not a value: set each key of `net` by its dotted path"
+    assert str(e.value).startswith(message)
+    assert s == netcast.Scenario()
+
+
+def test_numpy_values_keep_their_kind():
+    s = netcast.Scenario()
+    s.set("net.nodes_per_edge", np.int64(12))
+    s.set("belts.enabled", np.bool_(False))
+    s["output.snapshots"] = np.uint32(6)
+    s.set("brake.force", np.float32(2.5))
+    s.set("pilots.speed", np.array([21.0, 20.0, 20.0, 19.0]))
+    s.set("pilots.mass", np.array([1, 1, 2, 1], dtype=np.int64))
+    assert (s["net.nodes_per_edge"], s["belts.enabled"], s["output.snapshots"]) == (12, False, 6)
+    assert s["brake.force"] == 2.5 and s["pilots.speed"] == [21.0, 20.0, 20.0, 19.0]
+    assert s["pilots.mass"] == [1.0, 1.0, 2.0, 1.0]
+    # A refused value is quoted as given.
+    with pytest.raises(netcast.ScenarioError) as e:
+        s.set("net.nodes_per_edge", np.int64(1))
+    assert str(e.value).startswith("--set net.nodes_per_edge=1: ")
+    with pytest.raises(netcast.ScenarioError) as e:
+        s.set("belts.force", np.int64(-3))
+    assert "--set belts.force=-3: `belts.force` = -3: allowed a finite number > 0" in str(e.value)
+    with pytest.raises(netcast.ScenarioError) as e:
+        s.set("net.fold_factor", np.bool_(True))
+    assert str(e.value).startswith("--set net.fold_factor=true: ")
