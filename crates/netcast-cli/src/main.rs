@@ -27,7 +27,7 @@ use std::time::{Duration, Instant};
 #[derive(Parser)]
 #[command(name = "netcast", version, propagate_version = true)]
 struct Cli {
-    /// Print nothing but errors (no table, no progress bar).
+    /// Print nothing but errors and warnings (no table, no progress bar; a warning, such as a run estimated too large for this machine, is still printed).
     #[arg(long, short, global = true)]
     quiet: bool,
     /// Worker threads of the pool that runs the cases in parallel and splits the force

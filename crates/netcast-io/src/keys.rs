@@ -24,7 +24,12 @@ pub struct KeyDoc {
 
 /// Every key of a scenario, in file order.
 pub const KEYS: &[KeyDoc] = &[
-    KeyDoc { key: "duration", unit: "s", allowed: "(0, 10000]", doc: "Simulated flight time." },
+    KeyDoc {
+        key: "duration",
+        unit: "s",
+        allowed: "(0, 10000]",
+        doc: "Simulated flight time: the flight takes whole steps, the fewest that reach it (at least one), so it ends at or just past it.",
+    },
     KeyDoc { key: "end", unit: "-", allowed: "\"duration\", \"first-spell\"", doc: "When the flight ends: at `duration`, or (`first-spell`) at the first step below the effective threshold after the first spell of effective working (or at `duration` if sooner). The effective working time and distance are then final and a design study flies a fraction of the time; every other metric (the first opening's peak among them) covers the flight up to its end." },
     KeyDoc { key: "net.nodes_per_edge", unit: "-", allowed: "integer 2..=1000", doc: "Mesh nodes on each edge line, N (N x N mesh nodes); even N adds a centre node where the diagonals cross." },
     KeyDoc { key: "net.design_area", unit: "m^2", allowed: "> 0", doc: "Design (fully unfolded, flat) area A_d." },
