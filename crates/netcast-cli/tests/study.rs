@@ -191,3 +191,90 @@ fn shard_auto_outside_a_job_array_is_refused_naming_the_variables() {
     assert_eq!(o.status.code(), Some(1), "{err}");
     assert!(err.contains("runs on one node") && err.contains("generation"), "{err}");
 }
+
+#[test]
+fn merge_refuses_a_folder_twice_and_slices_that_overlap() {
+    let dir = tempfile::tempdir().unwrap();
+    let plan = dir.path().join("plan.toml");
+    std::fs::write(&plan, PLAN).unwrap();
+    let p = plan.to_str().unwrap();
+    let folder = |name: &str| dir.path().join(name).to_str().unwrap().to_string();
+    let sweep = |out: &str, shard: Option<&str>| {
+        let mut args = vec!["-q", "sweep", p, "--out", out, "--no-figures"];
+        args.extend(shard.map(|s| ["--shard", s]).into_iter().flatten());
+        let o = netcast().args(&args).output().unwrap();
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    };
+    let (whole, h1, h2, q1) = (folder("whole"), folder("h1"), folder("h2"), folder("q1"));
+    sweep(&whole, None);
+    sweep(&h1, Some("1/2"));
+    sweep(&h2, Some("2/2"));
+    sweep(&q1, Some("1/4"));
+    let merged = folder("merged");
+    let merge = |dirs: &[&str]| {
+        let mut args = vec!["sweep", "merge"];
+        args.extend(dirs);
+        args.extend(["--out", merged.as_str()]);
+        netcast().args(&args).output().unwrap()
+    };
+    let h1_again = format!("{}/../h1", folder("whole"));
+    for (dirs, want) in [
+        (vec![h1.as_str(), h1.as_str(), h2.as_str()], format!("the folder {h1} is given twice")),
+        (vec![h1.as_str(), h2.as_str(), h1_again.as_str()], "is given twice".to_string()),
+        (vec![q1.as_str(), h1.as_str(), h2.as_str()], format!("{q1} (shard 1/4) and {h1} (shard 1/2) overlap")),
+        (vec![whole.as_str(), h2.as_str()], format!("{whole} (the whole sweep) and {h2} (shard 2/2) overlap")),
+    ] {
+        let o = merge(&dirs);
+        let e = String::from_utf8_lossy(&o.stderr);
+        assert_eq!(o.status.code(), Some(1), "{dirs:?}: {e}");
+        assert!(e.contains(&want), "{dirs:?}: {e}");
+        assert!(!Path::new(&merged).exists(), "{dirs:?}: a refused merge wrote {merged}");
+    }
+    // Slices of different counts that share no run are one sweep.
+    let (q2, q4) = (folder("q2"), folder("q4"));
+    sweep(&q2, Some("2/4"));
+    sweep(&q4, Some("4/4"));
+    let o = merge(&[&h1, &q2, &q4]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    assert_eq!(
+        std::fs::read(Path::new(&merged).join("results.csv")).unwrap(),
+        std::fs::read(Path::new(&whole).join("results.csv")).unwrap()
+    );
+}
+
+#[test]
+fn merge_refuses_the_options_it_does_not_use() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path().to_str().unwrap();
+    let m = dir.path().join("m");
+    let m = m.to_str().unwrap();
+    for args in [
+        vec!["sweep", "merge", d, "--out", m, "--limit", "2"],
+        vec!["sweep", "merge", d, "--out", m, "--lanes", "4"],
+        vec!["--threads", "2", "sweep", "merge", d, "--out", m],
+    ] {
+        let o = netcast().args(&args).output().unwrap();
+        let e = String::from_utf8_lossy(&o.stderr);
+        assert_eq!(o.status.code(), Some(2), "{args:?}: {e}");
+        assert!(e.contains("--limit") || e.contains("--lanes") || e.contains("takes no --threads"), "{args:?}: {e}");
+    }
+    let help = netcast().args(["sweep", "merge", "--help"]).output().unwrap();
+    let help = String::from_utf8_lossy(&help.stdout);
+    assert!(help.contains("--no-figures") && !help.contains("--limit") && !help.contains("--lanes"), "{help}");
+}
+
+#[test]
+fn more_slices_than_runs_are_refused() {
+    let dir = tempfile::tempdir().unwrap();
+    let plan = dir.path().join("plan.toml");
+    std::fs::write(&plan, PLAN).unwrap();
+    let out = dir.path().join("s");
+    let o = netcast()
+        .args(["sweep", plan.to_str().unwrap(), "--out", out.to_str().unwrap(), "--shard", "11/12"])
+        .output()
+        .unwrap();
+    let e = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(1), "{e}");
+    assert!(e.contains("this plan has 10 runs, so at most 10 slices"), "{e}");
+    assert!(!out.exists());
+}

@@ -1,22 +1,38 @@
 //! The study commands as plain arguments, for the `netcast-study` program and for
-//! any front end that wants them whole:
+//! any front end that wants them whole. They are the arguments of `netcast sweep`,
+//! `netcast sweep merge` and `netcast optimize`, spelled the same way:
 //!
 //! ```text
-//! sweep PLAN.toml --out DIR [--shard K/N|auto|auto/N] [--threads N] [--limit N] [--quiet] [--no-figures]
-//! sweep merge DIR... --out DIR
-//! optimize PLAN.toml --out DIR [--threads N] [--limit N] [--quiet] [--no-figures]
+//! [-q] [--threads N] sweep PLAN.toml --out DIR [--shard K/N|auto|auto/N] [--limit N] [--no-figures] [--lanes L]
+//! [-q] sweep merge DIR... --out DIR [--no-figures]
+//! [-q] [--threads N] optimize PLAN.toml --out DIR [--limit N] [--no-figures] [--lanes L]
 //! ```
+//!
+//! `-q`/`--quiet` and `--threads` go before or after the command; `--opt VALUE` or
+//! `--opt=VALUE`; an option given twice, `--threads` outside 1..=65535 and an option
+//! that a command does not take are refused (exit code 2), as `netcast` refuses them;
+//! `--help` (or `-h`) prints the usage.
 
 use crate::error::{Error, Result};
 use crate::shard::{process_environment, ShardArg};
 use crate::{merge, run_optimize, run_sweep, LoadedPlan, Options};
+use netcast_core::batch::Lanes;
 use std::path::PathBuf;
 
 /// The usage text.
 pub const USAGE: &str = "usage:
-  netcast-study sweep PLAN.toml --out DIR [--shard K/N|auto|auto/N] [--threads N] [--limit N] [--quiet] [--no-figures]
-  netcast-study sweep merge DIR... --out DIR
-  netcast-study optimize PLAN.toml --out DIR [--threads N] [--limit N] [--quiet] [--no-figures]";
+  netcast-study [-q] [--threads N] sweep PLAN.toml --out DIR [--shard K/N|auto|auto/N] [--limit N] [--no-figures] [--lanes L]
+  netcast-study [-q] sweep merge DIR... --out DIR [--no-figures]
+  netcast-study [-q] [--threads N] optimize PLAN.toml --out DIR [--limit N] [--no-figures] [--lanes L]
+options (the same as netcast's; -q and --threads go before or after the command):
+  -q, --quiet        print nothing but errors
+  --threads N        runs in parallel, 1 to 65535 (default: every core); results do not depend on it
+  --out DIR          output folder; the same command again resumes it
+  --shard K/N        sweep only slice K of N; auto or auto/N: from a SLURM or Kubernetes job array
+  --limit N          run at most N new runs, then stop (exit code 3; the same command goes on)
+  --no-figures       write no figures
+  --lanes L          flights per SIMD batch: auto, 1, 2, 4 or 8 (default auto); results do not depend on it
+  -h, --help         print this help";
 
 /// A parsed command.
 #[derive(Clone, Debug)]
@@ -50,80 +66,158 @@ pub enum Command {
     },
 }
 
-fn usage(msg: &str) -> Error {
-    Error::Mismatch(format!("{msg}\n{USAGE}"))
+/// What the arguments ask for.
+#[derive(Clone, Debug)]
+pub enum Parsed {
+    /// `--help`: print [`USAGE`].
+    Help,
+    /// `--version`.
+    Version,
+    /// A command to run.
+    Run(Command),
 }
 
-/// Parses the arguments after the program name.
+fn usage(msg: &str) -> Error {
+    Error::Usage(format!("{msg}\n{USAGE}"))
+}
+
+/// Why `sweep merge` refuses an option: it flies no run.
+pub fn merge_takes_no(option: &str) -> Error {
+    Error::Usage(format!(
+        "sweep merge takes no {option}: it joins the stored runs of the slices and flies none (it takes only the \
+         folders, --out, --no-figures and -q)"
+    ))
+}
+
+/// The most worker threads, as `netcast --threads` takes them.
+pub const MAX_THREADS: usize = u16::MAX as usize;
+
+/// Parses the arguments after the program name into a command.
 pub fn parse(args: &[String]) -> Result<Command> {
-    let mut it = args.iter();
-    let verb = it.next().ok_or_else(|| usage("no command"))?;
-    let mut rest: Vec<&String> = it.collect();
-    let is_merge = verb == "sweep" && rest.first().is_some_and(|a| *a == "merge");
-    if is_merge {
-        rest.remove(0);
+    match parse_args(args)? {
+        Parsed::Run(c) => Ok(c),
+        Parsed::Help | Parsed::Version => Err(usage("no command")),
     }
+}
+
+/// Parses the arguments after the program name: a command, or `--help` / `--version`.
+pub fn parse_args(args: &[String]) -> Result<Parsed> {
+    let mut verb: Option<&str> = None;
+    let mut is_merge = false;
     let mut options = Options::default();
+    let mut given: Vec<&'static str> = Vec::new();
     let mut out = None;
     let mut shard = None;
     let mut free = Vec::new();
     let mut i = 0;
-    while i < rest.len() {
-        let a = rest[i].as_str();
-        let mut value = || -> Result<String> {
-            i += 1;
-            rest.get(i).map(|s| s.to_string()).ok_or_else(|| usage(&format!("{a} needs a value")))
+    while i < args.len() {
+        let raw = args[i].as_str();
+        // `--opt=value` is `--opt value`.
+        let (a, inline) = match raw.split_once('=') {
+            Some((o, v)) if o.starts_with("--") => (o, Some(v.to_string())),
+            _ => (raw, None),
+        };
+        let name: Option<&'static str> = match a {
+            "--out" | "-o" => Some("--out"),
+            "--shard" => Some("--shard"),
+            "--threads" | "-j" => Some("--threads"),
+            "--limit" => Some("--limit"),
+            "--lanes" => Some("--lanes"),
+            "--quiet" | "-q" => Some("--quiet"),
+            "--no-figures" => Some("--no-figures"),
+            _ => None,
+        };
+        if let Some(n) = name {
+            if given.contains(&n) {
+                return Err(usage(&format!("the argument '{n}' cannot be used multiple times")));
+            }
+            given.push(n);
+        }
+        let takes_value = matches!(name, Some("--out" | "--shard" | "--threads" | "--limit" | "--lanes"));
+        if !takes_value && inline.is_some() {
+            return Err(usage(&format!("{a} takes no value")));
+        }
+        let value = if takes_value {
+            match inline {
+                Some(v) => v,
+                None => {
+                    i += 1;
+                    args.get(i).cloned().ok_or_else(|| usage(&format!("{a} needs a value")))?
+                }
+            }
+        } else {
+            String::new()
         };
         match a {
-            "--out" | "-o" => out = Some(PathBuf::from(value()?)),
-            "--shard" => shard = Some(value()?.parse::<ShardArg>()?),
-            "--threads" | "-j" => {
-                let v = value()?;
-                options.threads = Some(v.parse().map_err(|_| usage(&format!("--threads `{v}`: not a count")))?)
+            "--help" | "-h" => return Ok(Parsed::Help),
+            "--version" | "-V" => return Ok(Parsed::Version),
+            _ if name == Some("--out") => out = Some(PathBuf::from(value)),
+            _ if name == Some("--shard") => shard = Some(value.parse::<ShardArg>()?),
+            _ if name == Some("--threads") => {
+                options.threads = Some(match value.parse::<usize>() {
+                    Ok(n) if (1..=MAX_THREADS).contains(&n) => n,
+                    Ok(n) => {
+                        return Err(usage(&format!(
+                            "invalid value '{n}' for '--threads <N>': {n} is not in 1..={MAX_THREADS}"
+                        )))
+                    }
+                    Err(_) => return Err(usage(&format!("invalid value '{value}' for '--threads <N>': not a count"))),
+                })
             }
-            "--limit" => {
-                let v = value()?;
-                options.limit = Some(v.parse().map_err(|_| usage(&format!("--limit `{v}`: not a count")))?)
+            _ if name == Some("--limit") => {
+                options.limit = Some(
+                    value
+                        .parse()
+                        .map_err(|_| usage(&format!("invalid value '{value}' for '--limit <N>': not a count")))?,
+                )
             }
-            "--quiet" | "-q" => options.quiet = true,
-            "--no-figures" => options.no_figures = true,
-            s if s.starts_with('-') => return Err(usage(&format!("unknown option `{s}`"))),
+            _ if name == Some("--lanes") => {
+                options.lanes = Lanes::parse(&value)
+                    .map_err(|e| usage(&format!("invalid value '{value}' for '--lanes <L>': {e}")))?
+            }
+            _ if name == Some("--quiet") => options.quiet = true,
+            _ if name == Some("--no-figures") => options.no_figures = true,
+            s if s.starts_with('-') && s.len() > 1 => return Err(usage(&format!("unknown option `{s}`"))),
+            s if verb.is_none() => verb = Some(s),
+            "merge" if verb == Some("sweep") && !is_merge && free.is_empty() => is_merge = true,
             s => free.push(PathBuf::from(s)),
         }
         i += 1;
     }
+    let verb = verb.ok_or_else(|| usage("no command"))?;
+    if !matches!(verb, "sweep" | "optimize") {
+        return Err(usage(&format!("unknown command `{verb}`")));
+    }
+    if is_merge {
+        for o in ["--shard", "--threads", "--limit", "--lanes"] {
+            if given.contains(&o) {
+                return Err(merge_takes_no(o));
+            }
+        }
+    }
     let out = out.ok_or_else(|| usage("give the output folder with --out DIR"))?;
-    if shard.is_some() {
-        if is_merge {
-            return Err(usage("sweep merge takes no --shard: it joins the folders of every slice"));
-        }
-        if verb == "optimize" {
-            return Err(crate::shard::optimize_runs_on_one_node());
-        }
+    if shard.is_some() && verb == "optimize" {
+        return Err(crate::shard::optimize_runs_on_one_node());
     }
     if verb == "sweep" {
         options.shard = shard.map(|s: ShardArg| s.resolve(&process_environment)).transpose()?;
     }
-    match (verb.as_str(), is_merge) {
-        ("sweep", true) => {
-            if free.is_empty() {
-                return Err(usage("sweep merge: give the shard folders to join"));
-            }
-            Ok(Command::Merge { dirs: free, out, options })
+    Ok(Parsed::Run(if is_merge {
+        if free.is_empty() {
+            return Err(usage("sweep merge: give the shard folders to join"));
         }
-        ("sweep", false) | ("optimize", _) => {
-            if free.len() != 1 {
-                return Err(usage(&format!("{verb}: give exactly one plan file")));
-            }
-            let plan = free.remove(0);
-            Ok(if verb == "sweep" {
-                Command::Sweep { plan, out, options }
-            } else {
-                Command::Optimize { plan, out, options }
-            })
+        Command::Merge { dirs: free, out, options }
+    } else {
+        if free.len() != 1 {
+            return Err(usage(&format!("{verb}: give exactly one plan file")));
         }
-        (v, _) => Err(usage(&format!("unknown command `{v}`"))),
-    }
+        let plan = free.remove(0);
+        if verb == "sweep" {
+            Command::Sweep { plan, out, options }
+        } else {
+            Command::Optimize { plan, out, options }
+        }
+    }))
 }
 
 /// A closing line on stderr, unless quiet.
@@ -214,6 +308,10 @@ mod tests {
     fn merge_refuses_a_shard_instead_of_ignoring_it() {
         let e = parse(&args("sweep merge a b --out m --shard 1/2")).unwrap_err().to_string();
         assert!(e.contains("sweep merge takes no --shard"), "{e}");
+        for o in ["--limit 2", "--threads 2", "--lanes 4"] {
+            let e = parse(&args(&format!("sweep merge a b --out m {o}"))).unwrap_err();
+            assert!(matches!(e, Error::Usage(_)) && e.to_string().contains("sweep merge takes no --"), "{o}: {e}");
+        }
         assert!(parse(&args("sweep merge a b --out m")).is_ok());
     }
 

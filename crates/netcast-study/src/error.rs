@@ -38,6 +38,9 @@ pub enum Error {
         /// What was kept, and how to go on.
         message: String,
     },
+    /// The command line is not one of the study commands (the usage follows).
+    #[error("{0}")]
+    Usage(String),
     /// An output folder holds runs of another study, or shards that do not fit together.
     #[error("{0}")]
     Mismatch(String),

@@ -55,8 +55,9 @@ pub struct Plan {
     pub base: Option<PathBuf>,
     /// The metrics to keep: summary keys (`effective_time_s`), dotted paths
     /// (`max_tension_n.mesh`, `energy.closure_rel`) or `max_tension_n`, the largest
-    /// tension of any thread class. Empty: [`metrics::DEFAULT_METRICS`].
-    #[serde(default)]
+    /// tension of any thread class. Absent: [`metrics::DEFAULT_METRICS`] (an empty
+    /// list in a plan file is refused; an empty list built in code means the defaults).
+    #[serde(default, deserialize_with = "non_empty_metrics")]
     pub metrics: Vec<String>,
     /// Fixed overrides of the base scenario, by dotted key.
     #[serde(default)]
@@ -90,6 +91,19 @@ pub struct Plan {
     /// Optimiser settings.
     #[serde(default)]
     pub optimizer: Option<OptimizerConfig>,
+}
+
+/// `metrics = [...]` as written: a list of at least one metric (`metrics = []` is
+/// refused, never read as the defaults).
+fn non_empty_metrics<'de, D: serde::Deserializer<'de>>(d: D) -> std::result::Result<Vec<String>, D::Error> {
+    let v = Vec::<String>::deserialize(d)?;
+    if v.is_empty() {
+        return Err(serde::de::Error::custom(format!(
+            "`metrics` is empty: list at least one metric, or leave `metrics` out for the defaults ({})",
+            metrics::DEFAULT_METRICS.join(", ")
+        )));
+    }
+    Ok(v)
 }
 
 /// A named case: a set of overrides applied on top of `[set]`.
@@ -149,13 +163,20 @@ pub struct Sample {
     /// Sampling method. Default `"grid"`.
     #[serde(default = "default_method")]
     pub method: Method,
-    /// Points to draw (lhs, sobol).
+    /// Points to draw (lhs, sobol, saltelli; a grid takes none).
     #[serde(default)]
     pub count: Option<usize>,
     /// Seed of the Latin hypercube, and of the bootstrap of a Saltelli sample's
-    /// intervals. Default 0.
+    /// intervals. Default 0; a grid and a Sobol sample take none.
     #[serde(default)]
-    pub seed: u64,
+    pub seed: Option<u64>,
+}
+
+impl Sample {
+    /// The seed, 0 when not given.
+    pub fn seed(&self) -> u64 {
+        self.seed.unwrap_or(0)
+    }
 }
 
 fn default_method() -> Method {
@@ -426,7 +447,7 @@ fn check_statistic(
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct OptimizerConfig {
-    /// Population size (rounded up to even). Default 24.
+    /// Population size: even, at least 4. Default 24.
     #[serde(default = "default_population")]
     pub population: usize,
     /// Generations, the random start included: population x generations runs. Default 10.
@@ -643,6 +664,37 @@ impl LoadedPlan {
             let mut s = base.clone();
             for (k, v) in flatten(&c.set) {
                 s.set(&k, &toml_text(&v)).map_err(|e| err(format!("case[{i}] (`{}`) set `{k}`: {e}", c.name)))?;
+                // A parameter is applied after the case's set: the case's value would
+                // never be flown.
+                if let Some((j, q)) = plan.parameter.iter().enumerate().find(|(_, q)| keys_overlap(&q.key, &k)) {
+                    return Err(err(format!(
+                        "case[{i}] (`{}`) set `{k}`: parameter[{j}] sweeps `{}`, whose values replace the case's \
+                         in every run: set the key in the case or sweep it, not both",
+                        c.name, q.key
+                    )));
+                }
+            }
+        }
+        let method = plan.sample.as_ref().map_or(Method::Grid, |s| s.method);
+        if let Some(sample) = &plan.sample {
+            let name = if method == Method::Grid { "grid" } else { "sobol sample" };
+            if method == Method::Grid && sample.count.is_some() {
+                return Err(err(
+                    "sample.count: a grid takes no `count` (it runs every combination of the parameters' values); \
+                     give `method = \"lhs\"`, `\"sobol\"` or `\"saltelli\"` to sample `count` points"
+                        .into(),
+                ));
+            }
+            if matches!(method, Method::Grid | Method::Sobol) && sample.seed.is_some() {
+                return Err(err(format!(
+                    "sample.seed: a {name} takes no `seed` ({}); a seed is taken by `method = \"lhs\"` and \
+                     `\"saltelli\"` (its bootstrap)",
+                    if method == Method::Grid {
+                        "it draws nothing"
+                    } else {
+                        "it is the first `count` points of the Sobol sequence, the same points every time"
+                    }
+                )));
             }
         }
         let mut seen: Vec<&str> = Vec::new();
@@ -651,37 +703,74 @@ impl LoadedPlan {
                 return Err(err(format!("parameter[{i}].key `{}` is swept twice", p.key)));
             }
             seen.push(&p.key);
-            check_key(&base, &p.key, &p.values.as_ref().and_then(|v| v.first().cloned()))
-                .map_err(|m| err(format!("parameter[{i}].key: {m}")))?;
-            if p.values.is_none() && get(&base, &p.key).as_ref().and_then(numeric).is_none() {
-                return Err(err(format!(
-                    "parameter[{i}].key `{}` is not a number: `min` and `max` give numbers; list its values instead",
-                    p.key
-                )));
-            }
-            // Every listed value, not only the first (read with the key above): a
-            // number finite, and each one that the key takes (its range is the
-            // run's to check).
-            for (j, v) in p.values.iter().flatten().enumerate() {
-                if matches!(v, toml::Value::Float(f) if !f.is_finite()) {
-                    return Err(err(format!(
-                        "parameter[{i}].values[{j}] (`{}`) = {}: allowed finite numbers",
-                        p.key,
-                        toml_text(v)
-                    )));
+            check_key(&base, &p.key, &None).map_err(|m| err(format!("parameter[{i}].key: {m}")))?;
+            match &p.values {
+                // Every listed value: a number finite, and each one that the key
+                // takes (its range is the run's to check).
+                Some(values) => {
+                    for (j, v) in values.iter().enumerate() {
+                        if matches!(v, toml::Value::Float(f) if !f.is_finite()) {
+                            return Err(err(format!(
+                                "parameter[{i}].values[{j}] (`{}`) = {}: allowed finite numbers",
+                                p.key,
+                                toml_text(v)
+                            )));
+                        }
+                        check_key(&base, &p.key, &Some(v.clone()))
+                            .map_err(|m| err(format!("parameter[{i}].values[{j}]: {m}")))?;
+                    }
                 }
-                if j > 0 {
-                    check_key(&base, &p.key, &Some(v.clone()))
-                        .map_err(|m| err(format!("parameter[{i}].values[{j}]: {m}")))?;
-                }
+                // `min` and `max`: a key that takes real numbers, or whole numbers on
+                // a grid whose every value is whole.
+                None => match get(&base, &p.key) {
+                    Some(toml::Value::Float(_)) => {}
+                    Some(toml::Value::Integer(_)) if method == Method::Grid => {
+                        axis_values(&base, p).map_err(|m| err(format!("parameter[{i}] (`{}`): {m}", p.key)))?;
+                    }
+                    Some(toml::Value::Integer(_)) => {
+                        return Err(err(format!(
+                            "parameter[{i}].key `{}` takes whole numbers, and a {} sample draws real numbers from \
+                             `min` to `max`: sweep it on a grid (`values`, or `min`, `max` and a whole `step`)",
+                            p.key,
+                            method_name(method)
+                        )))
+                    }
+                    other => {
+                        return Err(err(format!(
+                            "parameter[{i}].key `{}` is not a number ({}): `min` and `max` give numbers; list its \
+                             values instead",
+                            p.key,
+                            kind(other.as_ref())
+                        )))
+                    }
+                },
             }
         }
+        let mut drawn: Vec<(String, usize)> = Vec::new();
         for (i, d) in plan.dispersion.iter().enumerate() {
             for key in dispersion_keys(&d.key) {
                 check_key(&base, &key, &None).map_err(|m| err(format!("dispersion[{i}].key: {m}")))?;
-                if get(&base, &key).as_ref().and_then(numeric).is_none() {
-                    return Err(err(format!("dispersion[{i}].key `{key}` is not a number")));
+                match get(&base, &key) {
+                    Some(toml::Value::Float(_)) => {}
+                    Some(toml::Value::Integer(_)) => {
+                        return Err(err(format!(
+                            "dispersion[{i}].key `{key}` takes whole numbers: a dispersion draws real numbers"
+                        )))
+                    }
+                    other => {
+                        return Err(err(format!(
+                            "dispersion[{i}].key `{key}` is not a number ({}): a dispersion draws real numbers",
+                            kind(other.as_ref())
+                        )))
+                    }
                 }
+                if let Some((_, j)) = drawn.iter().find(|(k, _)| *k == key) {
+                    return Err(err(format!(
+                        "dispersion[{i}].key `{}`: `{key}` is drawn twice (also by dispersion[{j}])",
+                        d.key
+                    )));
+                }
+                drawn.push((key, i));
             }
             d.check().map_err(|m| err(format!("dispersion[{i}] (`{}`): {m}", d.key)))?;
         }
@@ -698,10 +787,26 @@ impl LoadedPlan {
         }
         for (i, v) in plan.variable.iter().enumerate() {
             check_key(&base, &v.key, &None).map_err(|m| err(format!("variable[{i}].key: {m}")))?;
-            if get(&base, &v.key).as_ref().and_then(numeric).is_none() {
+            match get(&base, &v.key) {
+                Some(toml::Value::Float(_)) => {}
+                Some(toml::Value::Integer(_)) => {
+                    return Err(err(format!(
+                        "variable[{i}].key `{}` takes whole numbers: a variable takes the real numbers from min to max",
+                        v.key
+                    )))
+                }
+                other => {
+                    return Err(err(format!(
+                    "variable[{i}].key `{}` is not a number ({}): a variable takes the real numbers from min to max",
+                    v.key,
+                    kind(other.as_ref())
+                )))
+                }
+            }
+            if let Some(j) = plan.variable[..i].iter().position(|w| keys_overlap(&w.key, &v.key)) {
                 return Err(err(format!(
-                    "variable[{i}].key `{}` is not a number: a variable takes the numbers from min to max",
-                    v.key
+                    "variable[{i}].key `{}` is given twice (also variable[{j}], `{}`)",
+                    v.key, plan.variable[j].key
                 )));
             }
             if !(v.min.is_finite() && v.max.is_finite() && v.min < v.max) {
@@ -727,6 +832,23 @@ impl LoadedPlan {
             if c.min.is_none() && c.max.is_none() {
                 return Err(err(format!("constraint[{i}] (`{}`): give `min`, `max` or both", c.metric)));
             }
+            for (field, bound) in [("min", c.min), ("max", c.max)] {
+                if let Some(x) = bound.filter(|x| !x.is_finite()) {
+                    return Err(err(format!(
+                        "constraint[{i}].{field} (`{}`) = {}: allowed a finite number",
+                        c.metric,
+                        toml_text(&toml::Value::Float(x))
+                    )));
+                }
+            }
+            if let (Some(lo), Some(hi)) = (c.min, c.max) {
+                if lo > hi {
+                    return Err(err(format!(
+                        "constraint[{i}].min (`{}`) = {lo} is above constraint[{i}].max = {hi}: allowed min <= max",
+                        c.metric
+                    )));
+                }
+            }
             check_statistic(&format!("constraint[{i}] (`{}`)", c.metric), c.statistic, c.threshold, mc).map_err(err)?;
         }
         if let Some(o) = &plan.optimizer {
@@ -739,10 +861,37 @@ impl LoadedPlan {
                     o.population, o.generations
                 )));
             }
+            if o.population % 2 == 1 {
+                return Err(err(format!(
+                    "optimizer.population = {}: allowed an even number, at least 4 (NSGA-II breeds pairs)",
+                    o.population
+                )));
+            }
             if !(0.0..=1.0).contains(&o.crossover_probability)
                 || o.mutation_probability.is_some_and(|p| !(0.0..=1.0).contains(&p))
             {
-                return Err(err("optimizer: probabilities must lie in [0, 1]".into()));
+                let (field, p) = if (0.0..=1.0).contains(&o.crossover_probability) {
+                    ("mutation_probability", o.mutation_probability.unwrap_or(f64::NAN))
+                } else {
+                    ("crossover_probability", o.crossover_probability)
+                };
+                return Err(err(format!(
+                    "optimizer.{field} = {}: probabilities must lie in [0, 1]",
+                    toml_text(&toml::Value::Float(p))
+                )));
+            }
+            for (field, eta) in [("crossover_eta", o.crossover_eta), ("mutation_eta", o.mutation_eta)] {
+                if !(eta.is_finite() && eta >= 0.0) {
+                    return Err(err(format!(
+                        "optimizer.{field} = {}: allowed a finite number >= 0 (a distribution index)",
+                        toml_text(&toml::Value::Float(eta))
+                    )));
+                }
+            }
+        }
+        for (i, m) in plan.metrics.iter().enumerate() {
+            if let Some(j) = plan.metrics[..i].iter().position(|n| n == m) {
+                return Err(err(format!("metrics[{i}] `{m}` is listed twice (also metrics[{j}])")));
             }
         }
         let mut metrics: Vec<String> = if plan.metrics.is_empty() {
@@ -778,7 +927,9 @@ impl LoadedPlan {
                     .parameter
                     .iter()
                     .enumerate()
-                    .map(|(i, q)| q.grid_values().map_err(|m| err(format!("parameter[{i}] (`{}`): {m}", q.key))))
+                    .map(|(i, q)| {
+                        axis_values(&self.base, q).map_err(|m| err(format!("parameter[{i}] (`{}`): {m}", q.key)))
+                    })
                     .collect::<Result<_>>()?;
                 // Refuse a study too big to list before listing it.
                 let cases = p.case.len().max(1);
@@ -843,7 +994,7 @@ impl LoadedPlan {
                     return Err(err("[sample]: an lhs or sobol sample needs at least one [[parameter]]".into()));
                 }
                 let unit = match method {
-                    Method::Lhs => latin_hypercube(n, boxes.len(), s.seed),
+                    Method::Lhs => latin_hypercube(n, boxes.len(), s.seed()),
                     Method::Sobol => sobol::sobol(n, boxes.len()).map_err(|m| err(format!("[sample]: {m}")))?,
                     _ => crate::sensitivity::saltelli_points(n, boxes.len())
                         .map_err(|m| err(format!("[sample]: {m}")))?,
@@ -995,6 +1146,62 @@ pub fn dispersion_keys(key: &str) -> Vec<String> {
     }
 }
 
+/// Whether two dotted keys set the same value (`pilots.speed.*` stands for every pilot).
+pub fn keys_overlap(a: &str, b: &str) -> bool {
+    let b = dispersion_keys(b);
+    dispersion_keys(a).iter().any(|k| b.contains(k))
+}
+
+/// A method's name in plans.
+fn method_name(method: Method) -> &'static str {
+    match method {
+        Method::Grid => "grid",
+        Method::Lhs => "lhs",
+        Method::Sobol => "sobol",
+        Method::Saltelli => "saltelli",
+    }
+}
+
+/// What a key's value is, for messages.
+fn kind(v: Option<&toml::Value>) -> &'static str {
+    match v {
+        Some(toml::Value::Float(_)) => "it takes real numbers",
+        Some(toml::Value::Integer(_)) => "it takes whole numbers",
+        Some(toml::Value::Boolean(_)) => "it takes true or false",
+        Some(toml::Value::String(_)) => "it takes text",
+        Some(toml::Value::Array(_)) => "it takes a list",
+        _ => "it has no value to read",
+    }
+}
+
+/// The values of a grid axis as the key takes them: [`Parameter::grid_values`];
+/// a range (`min`, `max`) over a key that takes whole numbers gives whole numbers,
+/// and is refused where one of its values is not whole.
+pub fn axis_values(base: &Scenario, q: &Parameter) -> std::result::Result<Vec<toml::Value>, String> {
+    let values = q.grid_values()?;
+    if q.values.is_some() || !matches!(get(base, &q.key), Some(toml::Value::Integer(_))) {
+        return Ok(values);
+    }
+    values
+        .into_iter()
+        .map(|v| match v {
+            toml::Value::Float(x) => {
+                let r = x.round();
+                if (x - r).abs() <= 1e-9 * r.abs().max(1.0) && r.abs() < 9.0e15 {
+                    Ok(toml::Value::Integer(r as i64))
+                } else {
+                    Err(format!(
+                        "`{}` takes whole numbers, and this range gives {x}: give a whole `min`, `max` and `step` \
+                         (or a `count` that lands on whole numbers), or list the `values`",
+                        q.key
+                    ))
+                }
+            }
+            other => Ok(other),
+        })
+        .collect()
+}
+
 /// Checks that a key names a scenario field (with a sample value where one is known).
 fn check_key(base: &Scenario, key: &str, value: &Option<toml::Value>) -> std::result::Result<(), String> {
     let mut s = base.clone();
@@ -1046,10 +1253,16 @@ impl Parameter {
                 if !(lo.is_finite() && hi.is_finite() && lo <= hi && step.is_finite() && step > 0.0) {
                     return Err("needs finite `min` <= `max` and `step` > 0".into());
                 }
-                let n = ((hi - lo) / step + 1e-9).floor() as usize + 1;
-                if n > MAX_RUNS {
-                    return Err(format!("{n} values: too many (at most {MAX_RUNS})"));
+                // Counted as a float first: a tiny step gives more values than a usize
+                // holds (the cast saturates, and the + 1 would wrap to no values).
+                let steps = ((hi - lo) / step + 1e-9).floor();
+                if steps >= MAX_RUNS as f64 {
+                    return Err(format!(
+                        "`step` = {step:e}: {} values from min to max: too many values (at most {MAX_RUNS})",
+                        if steps.is_finite() { format!("{:e}", steps + 1.0) } else { "infinitely many".into() }
+                    ));
                 }
+                let n = steps as usize + 1;
                 Ok((0..n).map(|i| toml::Value::Float(lo + step * i as f64)).collect())
             }
             _ => Err("give either `values = [...]`, or `min`, `max` and one of `count` or `step`".into()),
@@ -1226,5 +1439,140 @@ mod tests {
         assert_eq!(l.runs.len(), 4);
         assert_eq!(l.columns, vec!["case", "duration"]);
         assert_eq!(display(&l.runs[2].assignments[0].value), "paper");
+    }
+
+    /// The refusal of a plan: its message.
+    fn refused(text: &str) -> String {
+        load(&format!("[set]\nduration = 0.3\n{text}")).expect_err("refused").to_string()
+    }
+
+    #[test]
+    fn keys_that_are_not_real_numbers_are_refused_where_only_numbers_go() {
+        let range = "[[parameter]]\nkey = \"belts.enabled\"\nmin = 0.0\nmax = 1.0\ncount = 2\n";
+        let e = refused(range);
+        assert!(e.contains("parameter[0].key `belts.enabled` is not a number") && e.contains("true or false"), "{e}");
+        let e = refused(
+            "[sample]\nmethod = \"lhs\"\ncount = 2\n[[parameter]]\nkey = \"belts.enabled\"\nmin = 0.0\nmax = 1.0\n",
+        );
+        assert!(e.contains("parameter[0].key `belts.enabled` is not a number"), "{e}");
+        let e = refused(
+            "[[variable]]\nkey = \"belts.enabled\"\nmin = 0.0\nmax = 1.0\n\
+             [[objective]]\nmetric = \"effective_time_s\"\nsense = \"max\"\n",
+        );
+        assert!(e.contains("variable[0].key `belts.enabled` is not a number"), "{e}");
+        let e = refused(
+            "[monte_carlo]\nsamples = 2\n[[dispersion]]\nkey = \"belts.enabled\"\ndistribution = \"normal\"\nsd = 0.1\n",
+        );
+        assert!(e.contains("dispersion[0].key `belts.enabled` is not a number"), "{e}");
+        let e = refused(
+            "[monte_carlo]\nsamples = 2\n[[dispersion]]\nkey = \"net.nodes_per_edge\"\ndistribution = \"normal\"\nsd = 1\n",
+        );
+        assert!(e.contains("dispersion[0].key `net.nodes_per_edge`") && e.contains("whole numbers"), "{e}");
+        // A sample draws real numbers: not for a key of whole numbers.
+        let e = refused(
+            "[sample]\nmethod = \"sobol\"\ncount = 2\n[[parameter]]\nkey = \"net.nodes_per_edge\"\nmin = 4\nmax = 6\n",
+        );
+        assert!(e.contains("parameter[0].key `net.nodes_per_edge` takes whole numbers"), "{e}");
+    }
+
+    #[test]
+    fn a_range_over_a_key_of_whole_numbers_gives_whole_numbers_or_is_refused() {
+        let l = load("[[parameter]]\nkey = \"net.nodes_per_edge\"\nmin = 4\nmax = 6\ncount = 3\n")
+            .unwrap()
+            .sweep_runs()
+            .unwrap();
+        let v: Vec<toml::Value> = l.runs.iter().map(|r| r.assignments[0].value.clone()).collect();
+        assert_eq!(v, vec![toml::Value::Integer(4), toml::Value::Integer(5), toml::Value::Integer(6)]);
+        let l = load("[[parameter]]\nkey = \"net.nodes_per_edge\"\nmin = 4\nmax = 8\nstep = 2\n")
+            .unwrap()
+            .sweep_runs()
+            .unwrap();
+        assert_eq!(l.runs.iter().map(|r| display(&r.assignments[0].value)).collect::<Vec<_>>(), ["4", "6", "8"]);
+        let e = refused("[[parameter]]\nkey = \"net.nodes_per_edge\"\nmin = 4\nmax = 6\nstep = 0.5\n");
+        assert!(e.contains("parameter[0] (`net.nodes_per_edge`)") && e.contains("gives 4.5"), "{e}");
+    }
+
+    #[test]
+    fn a_tiny_step_is_too_many_values_not_none() {
+        let text = "[[parameter]]\nkey = \"belts.force\"\nmin = 0.0\nmax = 1.0\nstep = 1e-300\n";
+        let e = load(text).unwrap().sweep_runs().expect_err("refused").to_string();
+        assert!(e.contains("parameter[0] (`belts.force`)") && e.contains("too many values (at most 1000000)"), "{e}");
+        let q = Parameter { key: "x".into(), min: Some(0.0), max: Some(1.0), step: Some(1e-300), ..Default::default() };
+        assert!(q.grid_values().is_err());
+    }
+
+    #[test]
+    fn a_case_that_sets_a_swept_key_is_refused_naming_both() {
+        let e = refused(
+            "[[case]]\nname = \"a\"\nset = { \"belts.force\" = 3.0 }\n\
+             [[parameter]]\nkey = \"belts.force\"\nvalues = [1.0, 2.0]\n",
+        );
+        assert!(e.contains("case[0] (`a`) set `belts.force`") && e.contains("parameter[0]"), "{e}");
+        let e = refused(
+            "[[case]]\nname = \"a\"\nset = { pilots = { speed = { \"*\" = 20.0 } } }\n\
+             [[parameter]]\nkey = \"pilots.speed.2\"\nvalues = [21.0]\n",
+        );
+        assert!(e.contains("case[0] (`a`)") && e.contains("`pilots.speed.2`"), "{e}");
+    }
+
+    #[test]
+    fn optimizer_and_constraint_numbers_are_checked_naming_the_field() {
+        let opt = "[[variable]]\nkey = \"belts.force\"\nmin = 1.0\nmax = 2.0\n\
+                   [[objective]]\nmetric = \"effective_time_s\"\nsense = \"max\"\n";
+        let e = refused(&format!("{opt}[[constraint]]\nmetric = \"peak_area_m2\"\nmin = 1.0\nmax = -1.0\n"));
+        assert!(e.contains("constraint[0].min") && e.contains("min <= max"), "{e}");
+        let e = refused(&format!("{opt}[[constraint]]\nmetric = \"peak_area_m2\"\nmax = nan\n"));
+        assert!(e.contains("constraint[0].max") && e.contains("finite"), "{e}");
+        let e = refused(&format!("{opt}[[constraint]]\nmetric = \"peak_area_m2\"\nmin = -inf\n"));
+        assert!(e.contains("constraint[0].min") && e.contains("finite"), "{e}");
+        let e = refused(&format!("{opt}[optimizer]\ncrossover_eta = -1.0\n"));
+        assert!(e.contains("optimizer.crossover_eta") && e.contains(">= 0"), "{e}");
+        let e = refused(&format!("{opt}[optimizer]\nmutation_eta = inf\n"));
+        assert!(e.contains("optimizer.mutation_eta") && e.contains("finite"), "{e}");
+        let e = refused(&format!("{opt}[optimizer]\npopulation = 5\n"));
+        assert!(e.contains("optimizer.population = 5") && e.contains("even"), "{e}");
+        let e = refused(&format!("{opt}[optimizer]\nmutation_probability = 1.5\n"));
+        assert!(e.contains("optimizer.mutation_probability"), "{e}");
+        assert!(load(&format!("{opt}[optimizer]\npopulation = 6\ncrossover_eta = 0.0\n")).is_ok());
+    }
+
+    #[test]
+    fn metrics_must_be_a_list_of_distinct_metrics() {
+        let e = load("metrics = []\n").unwrap_err().to_string();
+        assert!(e.contains("`metrics` is empty"), "{e}");
+        let e =
+            load("metrics = [\"effective_time_s\", \"peak_area_m2\", \"effective_time_s\"]\n").unwrap_err().to_string();
+        assert!(e.contains("metrics[2] `effective_time_s` is listed twice"), "{e}");
+        let v = "[[objective]]\nmetric = \"effective_time_s\"\nsense = \"max\"\n[[variable]]\nkey = \"belts.force\"\n\
+                 min = 1.0\nmax = 2.0\n";
+        let e = refused(&format!("{v}{}", &v[v.find("[[variable]]").unwrap()..]));
+        assert!(e.contains("variable[1].key `belts.force` is given twice"), "{e}");
+        let e = refused(
+            "[monte_carlo]\nsamples = 2\n[[dispersion]]\nkey = \"pilots.speed.*\"\ndistribution = \"normal\"\nsd = 0.1\n\
+             [[dispersion]]\nkey = \"pilots.speed.1\"\ndistribution = \"normal\"\nsd = 0.2\n",
+        );
+        assert!(e.contains("dispersion[1].key") && e.contains("drawn twice"), "{e}");
+    }
+
+    #[test]
+    fn a_sample_refuses_the_keys_its_method_does_not_take() {
+        let e = refused("[sample]\nmethod = \"grid\"\ncount = 3\n");
+        assert!(e.contains("sample.count") && e.contains("grid"), "{e}");
+        let e = refused("[sample]\nmethod = \"grid\"\nseed = 3\n");
+        assert!(e.contains("sample.seed") && e.contains("grid"), "{e}");
+        let sobol =
+            "[sample]\nmethod = \"sobol\"\ncount = 2\n[[parameter]]\nkey = \"belts.force\"\nmin = 1.0\nmax = 2.0\n";
+        let e = refused(&sobol.replace("count = 2\n", "count = 2\nseed = 1\n"));
+        assert!(e.contains("sample.seed") && e.contains("sobol"), "{e}");
+        assert!(load(sobol).is_ok());
+        assert!(load(&sobol.replace("sobol\"\ncount = 2\n", "lhs\"\ncount = 2\nseed = 1\n")).is_ok());
+    }
+
+    #[test]
+    fn a_listed_value_the_key_cannot_take_is_named_by_its_place() {
+        let e = refused("[[parameter]]\nkey = \"belts.force\"\nvalues = [\"abc\"]\n");
+        assert!(e.contains("parameter[0].values[0]"), "{e}");
+        let e = refused("[[parameter]]\nkey = \"belts.force\"\nvalues = [1.0, \"abc\"]\n");
+        assert!(e.contains("parameter[0].values[1]"), "{e}");
     }
 }

@@ -379,8 +379,15 @@ pub fn run_sweep(plan: &LoadedPlan, out: &Path, opts: &Options) -> Result<SweepO
             .sample
             .as_ref()
             .filter(|s| s.method == crate::plan::Method::Saltelli && plan.plan.case.is_empty())
-            .map(|s| s.seed),
+            .map(|s| s.seed()),
     };
+    if let Some(s) = opts.shard.filter(|s| s.count > list.runs.len()) {
+        return Err(Error::Mismatch(format!(
+            "--shard {s}: this plan has {n} runs, so at most {n} slices (--shard K/N with N <= {n}): with more \
+             slices than runs, some slices hold no run",
+            n = list.runs.len()
+        )));
+    }
     let _lock = prepare(out, &info)?;
     let chosen: Vec<usize> =
         (0..list.runs.len()).filter(|&i| opts.shard.is_none_or(|s| s.holds(list.runs[i].index))).collect();
@@ -699,7 +706,24 @@ pub fn merge(dirs: &[PathBuf], out: &Path, opts: &Options) -> Result<SweepOutcom
     }
     let mut info: Option<StudyInfo> = None;
     let mut records: BTreeMap<usize, RunRecord> = BTreeMap::new();
-    for d in dirs {
+    // The folders by their real path, and which folder holds each run by its slice:
+    // a folder given twice, or slices that share a run, are refused (a run of one
+    // would silently replace the other's).
+    let mut real: Vec<PathBuf> = Vec::new();
+    let mut holder: Vec<u32> = Vec::new();
+    let mut slices: Vec<Option<Shard>> = Vec::new();
+    let what = |s: &Option<Shard>| s.map_or("the whole sweep".to_string(), |s| format!("shard {s}"));
+    for (n, d) in dirs.iter().enumerate() {
+        let canonical = std::fs::canonicalize(d).unwrap_or_else(|_| d.clone());
+        if let Some(j) = real.iter().position(|r| *r == canonical) {
+            return Err(Error::Mismatch(format!(
+                "merge: the folder {} is given twice ({} and {}): give each slice once",
+                d.display(),
+                dirs[j].display(),
+                d.display()
+            )));
+        }
+        real.push(canonical);
         let path = d.join("study.json");
         let text = std::fs::read(&path).map_err(|e| Error::read(&path, e))?;
         let this: StudyInfo = serde_json::from_slice(&text)
@@ -725,6 +749,24 @@ pub fn merge(dirs: &[PathBuf], out: &Path, opts: &Options) -> Result<SweepOutcom
                 }
             }
         }
+        let total = info.as_ref().map_or(0, |i| i.total_runs);
+        holder.resize(total, u32::MAX);
+        let (first, step) = this.shard.map_or((0, 1), |s| (s.number - 1, s.count));
+        for ix in (first..total).step_by(step) {
+            if let Some(&j) = holder.get(ix).filter(|&&j| j != u32::MAX) {
+                let j = j as usize;
+                return Err(Error::Mismatch(format!(
+                    "merge: {} ({}) and {} ({}) overlap: both hold run {ix}; give slices that share no run, \
+                     each once (--shard K/N for K = 1 to N)",
+                    dirs[j].display(),
+                    what(&slices[j]),
+                    d.display(),
+                    what(&this.shard)
+                )));
+            }
+            holder[ix] = n as u32;
+        }
+        slices.push(this.shard);
         for (ix, r) in RunRecord::load_all(&d.join("runs"))? {
             if let Some(old) = records.get(&ix) {
                 if old.fingerprint != r.fingerprint || old.inputs != r.inputs {

@@ -88,15 +88,23 @@ fn refuse(message: String) -> Error {
     Error::ShardAuto(message)
 }
 
-/// A variable as a whole number, if set (an empty value counts as unset).
+/// A variable as a whole number, if set (an empty index counts as unset: no array).
 fn whole(env: &dyn Fn(&str) -> Option<String>, name: &str) -> Result<Option<usize>> {
     match env(name) {
         None => Ok(None),
         Some(v) if v.trim().is_empty() => Ok(None),
-        Some(v) => {
-            v.trim().parse::<usize>().map(Some).map_err(|_| refuse(format!("{name}=`{v}` is not a whole number >= 0")))
-        }
+        Some(v) => size(name, &v).map(Some),
     }
+}
+
+/// A variable of an array's size (count, bounds) as a whole number, if set: set but
+/// empty is not a whole number, and is refused like any other.
+fn whole_size(env: &dyn Fn(&str) -> Option<String>, name: &str) -> Result<Option<usize>> {
+    env(name).map(|v| size(name, &v)).transpose()
+}
+
+fn size(name: &str, v: &str) -> Result<usize> {
+    v.trim().parse::<usize>().map_err(|_| refuse(format!("{name}=`{v}` is not a whole number >= 0")))
 }
 
 /// The slice of this job-array task: see the module documentation. `count` is the
@@ -145,8 +153,8 @@ fn slurm_shard(id: usize, count: Option<usize>, env: &dyn Fn(&str) -> Option<Str
              submit the array as --array=1-N"
         )));
     }
-    let tasks = whole(env, SLURM_TASK_COUNT)?;
-    let span = match (whole(env, SLURM_TASK_MIN)?, whole(env, SLURM_TASK_MAX)?) {
+    let tasks = whole_size(env, SLURM_TASK_COUNT)?;
+    let span = match (whole_size(env, SLURM_TASK_MIN)?, whole_size(env, SLURM_TASK_MAX)?) {
         (Some(lo), Some(hi)) if lo <= id && id <= hi => Some((lo, hi)),
         (Some(lo), Some(hi)) => {
             return Err(refuse(format!(
@@ -291,5 +299,13 @@ mod tests {
         assert!(message(shard("auto", &[(SLURM_TASK_ID, "")])).contains("no job-array index"));
         let m = message(shard("auto/4", &[(SLURM_TASK_ID, "1"), (KUBERNETES_INDEX, "0")]));
         assert!(m.contains("both"), "{m}");
+    }
+
+    #[test]
+    fn an_empty_array_size_is_not_a_whole_number() {
+        for var in [SLURM_TASK_COUNT, SLURM_TASK_MIN, SLURM_TASK_MAX] {
+            let m = message(shard("auto", &[(SLURM_TASK_ID, "2"), (var, "")]));
+            assert!(m.contains(&format!("{var}=``")) && m.contains("not a whole number"), "{var}: {m}");
+        }
     }
 }

@@ -176,8 +176,10 @@ fn a_stopped_sweep_resumes_and_loses_nothing() {
 fn sobol_and_latin_hypercube_sweeps_run() {
     let dir = tempfile::tempdir().unwrap();
     for method in ["sobol", "lhs"] {
+        // A Sobol sample takes no seed (it is refused): the Latin hypercube does.
+        let seed = if method == "lhs" { "seed = 3\n" } else { "" };
         let body = format!(
-            "metrics = [\"max_area_m2\"]\n[sample]\nmethod = \"{method}\"\ncount = 4\nseed = 3\n\
+            "metrics = [\"max_area_m2\"]\n[sample]\nmethod = \"{method}\"\ncount = 4\n{seed}\
              [[parameter]]\nkey = \"belts.force\"\nmin = 2.0\nmax = 30.0\n\
              [[parameter]]\nkey = \"belts.l1_fraction\"\nmin = 0.05\nmax = 0.5\n"
         );
