@@ -5,7 +5,6 @@
 use crate::error::{Error, Result};
 use crate::plan::{toml_text, Assignment, RunSpec};
 use serde::{Deserialize, Serialize};
-use std::io::Write;
 use std::path::{Path, PathBuf};
 
 /// How a run ended.
@@ -82,26 +81,14 @@ pub fn path_of(runs: &Path, index: usize) -> PathBuf {
     runs.join(format!("r{index:06}.json"))
 }
 
-/// Writes bytes to `path` atomically: temporary file in the same folder, fsync,
-/// rename, fsync of the folder.
+/// Writes bytes to `path` atomically ([`netcast_io::outdir::write_file`]: a
+/// temporary `.tmp-PID-NAME` in the same folder, fsync, rename, fsync of the
+/// folder); a failed write leaves no half file and names `path`.
 pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<()> {
-    let dir = path.parent().unwrap_or(Path::new("."));
-    let name = path.file_name().and_then(|n| n.to_str()).unwrap_or("file");
-    let tmp = dir.join(format!(".tmp-{}-{name}", std::process::id()));
-    let written = std::fs::File::create(&tmp).and_then(|mut f| {
-        f.write_all(bytes)?;
-        f.sync_all()
-    });
-    // A failed write (full disk, file-size limit) leaves no half file, and names
-    // the file meant, not the temporary one.
-    if let Err(e) = written.and_then(|()| std::fs::rename(&tmp, path)) {
-        let _ = std::fs::remove_file(&tmp);
-        return Err(Error::write(path, e));
-    }
-    if let Ok(d) = std::fs::File::open(dir) {
-        let _ = d.sync_all();
-    }
-    Ok(())
+    netcast_io::outdir::write_file(path, bytes).map_err(|e| match e {
+        netcast_io::Error::Write { path, message } => Error::Write { path, message },
+        e => Error::write(path, e),
+    })
 }
 
 impl RunRecord {
