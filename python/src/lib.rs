@@ -623,6 +623,8 @@ fn paper(
     progress: Option<Py<PyAny>>,
 ) -> PyResult<Py<PyAny>> {
     let threads = threads_arg(threads)?;
+    // The four cases are what their names say only on a base with belts and a brake.
+    scenario.inner.check_paper_base().map_err(|e| ScenarioError::new_err(format!("netcast.paper: {e}")))?;
     let cases = scenario.inner.paper_cases();
     drop(scenario);
     let token = Token::default();

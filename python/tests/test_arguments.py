@@ -100,3 +100,15 @@ def test_a_non_scenario_is_a_type_error_naming_s(fly, root):
     assert f"netcast.{name}(netcast.Scenario.from_toml('{path}'))" in str(e.value)
     with pytest.raises(TypeError, match="from_toml"):
         fly(root / path)
+
+
+@pytest.mark.parametrize("key, value", [("brake.force", 0.0), ("belts.enabled", False)])
+def test_paper_refuses_a_base_whose_cases_would_not_be_what_they_are_named(key, value):
+    """The four cases take the belts off and the brake's force to 0 from the base:
+    on a base without belts or without a brake two of them were the same flight,
+    labelled as different controls."""
+    s = short(0.05)
+    s.set(key, value)
+    with pytest.raises(netcast.ScenarioError) as e:
+        netcast.paper(s)
+    assert f"`{key}`" in str(e.value) and "paper's four cases" in str(e.value)

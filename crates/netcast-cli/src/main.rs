@@ -151,8 +151,9 @@ struct BenchArgs {
     /// Lane width of the batched measurements: auto, 1, 2, 4 or 8.
     #[arg(long, value_name = "L", default_value = "auto", value_parser = netcast_core::batch::Lanes::parse)]
     lanes: netcast_core::batch::Lanes,
-    /// Reference flights of the ensemble measurement, batched and alone (0: none).
-    #[arg(long, value_name = "K", default_value_t = 16)]
+    /// Reference flights of the ensemble measurement, batched and alone (0: none; at
+    /// most 100000, as --ensemble).
+    #[arg(long, value_name = "K", default_value = "16", value_parser = parse_bench_flights, allow_hyphen_values = true)]
     ensemble_flights: usize,
     /// Simulated duration of each ensemble flight, s.
     #[arg(long, value_name = "S", default_value_t = 1.0, value_parser = positive_seconds)]
@@ -183,12 +184,13 @@ struct PaperArgs {
     /// nominal flights; flight k of every case flies draw k. 0: the nominal flights alone.
     #[arg(long, value_name = "K", default_value = "16", value_parser = parse_ensemble, allow_hyphen_values = true)]
     ensemble: usize,
-    /// Seed of the draws.
-    #[arg(long, value_name = "S", default_value = "0", value_parser = parse_seed, allow_hyphen_values = true)]
-    seed: u64,
-    /// Flights per SIMD vector: auto, 1, 2, 4 or 8 (results do not depend on it).
-    #[arg(long, value_name = "L", default_value = "auto", value_parser = Lanes::parse)]
-    lanes: Lanes,
+    /// Seed of the draws [default: 0] (refused with --ensemble 0, which draws nothing).
+    #[arg(long, value_name = "S", value_parser = parse_seed, allow_hyphen_values = true)]
+    seed: Option<u64>,
+    /// Flights per SIMD vector: auto, 1, 2, 4 or 8 (results do not depend on it) [default: auto]
+    /// (refused with --ensemble 0).
+    #[arg(long, value_name = "L", value_parser = Lanes::parse)]
+    lanes: Option<Lanes>,
     /// Write no replay.html (the 3D replay page of the four cases).
     #[arg(long)]
     no_replay: bool,
@@ -207,10 +209,11 @@ struct RunArgs {
     /// nominal flight: ensemble.json, flights.csv and the ensemble figures. 0: the nominal flight.
     #[arg(long, value_name = "K", value_parser = parse_ensemble, allow_hyphen_values = true)]
     ensemble: Option<usize>,
-    /// Seed of the draws [default: 0].
+    /// Seed of the draws [default: 0] (with --ensemble K > 0).
     #[arg(long, value_name = "S", requires = "ensemble", value_parser = parse_seed, allow_hyphen_values = true)]
     seed: Option<u64>,
-    /// Flights per SIMD vector: auto, 1, 2, 4 or 8 (results do not depend on it) [default: auto].
+    /// Flights per SIMD vector: auto, 1, 2, 4 or 8 (results do not depend on it) [default: auto]
+    /// (with --ensemble K > 0).
     #[arg(long, value_name = "L", requires = "ensemble", value_parser = Lanes::parse)]
     lanes: Option<Lanes>,
     /// Write no replay.html (the 3D replay page of the flight; an ensemble writes none).
@@ -222,12 +225,34 @@ struct RunArgs {
 
 /// `--ensemble K`: a whole number of flights, 0 to [`ensemble::MAX_FLIGHTS`].
 fn parse_ensemble(s: &str) -> Result<usize, String> {
+    flights(s, "the nominal flight alone")
+}
+
+/// `bench --ensemble-flights K`: as `--ensemble`, 0 measuring no ensemble.
+fn parse_bench_flights(s: &str) -> Result<usize, String> {
+    flights(s, "no ensemble measured")
+}
+
+fn flights(s: &str, zero: &str) -> Result<usize, String> {
     match s.parse::<i64>() {
         Ok(k) if (0..=ensemble::MAX_FLIGHTS as i64).contains(&k) => Ok(k as usize),
-        _ => Err(format!(
-            "`{s}`: allowed a whole number of flights from 0 to {} (0: the nominal flight alone)",
-            ensemble::MAX_FLIGHTS
-        )),
+        _ => Err(format!("`{s}`: allowed a whole number of flights from 0 to {} (0: {zero})", ensemble::MAX_FLIGHTS)),
+    }
+}
+
+/// `--seed` or `--lanes` with `--ensemble 0`, which flies no draw: refused, as an
+/// option that would be read and not used.
+fn nothing_to_draw(flights: usize, seed: bool, lanes: bool) -> Result<(), Error> {
+    let given = [(seed, "seed"), (lanes, "lanes")].into_iter().find(|(given, _)| *given);
+    match given {
+        Some((_, name)) if flights == 0 => Err(Error::Invalid {
+            origin: format!("--{name}"),
+            key: name.into(),
+            message: format!(
+                "--{name} with --ensemble 0: the nominal flights draw nothing, so it would not be used; leave it out or give --ensemble K > 0"
+            ),
+        }),
+        _ => Ok(()),
     }
 }
 
@@ -396,14 +421,21 @@ fn run_command(cli: Cli) -> Result<(), Error> {
             None => Ok(netcast_study::cli::Command::Optimize { plan: a.plan, out: a.out, options: options(&a.study) }),
         }),
         Command::Paper(a) => {
+            nothing_to_draw(a.ensemble, a.seed.is_some(), a.lanes.is_some())?;
             let base = scenario_file::load(None, &a.overrides.set)?;
+            base.check_paper_base().map_err(|e| Error::Invalid {
+                origin: "netcast paper".into(),
+                key: e.key().to_string(),
+                message: e.to_string(),
+            })?;
+            let (seed, lanes) = (a.seed.unwrap_or(0), a.lanes.unwrap_or_default());
             let cases: Vec<(String, Scenario)> =
                 base.paper_cases().into_iter().map(|(name, s)| (name.to_string(), s)).collect();
             let title = "netcast paper: the reference net without and with control";
             warn_if_huge(&cases.iter().map(|(_, s)| s.clone()).collect::<Vec<_>>());
             let (staging, results) = run_cases(&a.out, cases.clone(), !a.no_replay, quiet)?;
             let ensembles = if a.ensemble > 0 {
-                let ensembles = fly_ensembles(&cases, a.ensemble, a.seed, a.lanes, quiet);
+                let ensembles = fly_ensembles(&cases, a.ensemble, seed, lanes, quiet);
                 netcast_io::interrupt::check()?;
                 for e in &ensembles {
                     let dir = staging.path().join(&e.name);
@@ -443,6 +475,9 @@ fn run_command(cli: Cli) -> Result<(), Error> {
             Ok(())
         }
         Command::Run(a) => {
+            if let Some(k) = a.ensemble {
+                nothing_to_draw(k, a.seed.is_some(), a.lanes.is_some())?;
+            }
             let scenario = scenario_file::load(a.scenario.as_deref(), &a.overrides.set)?;
             let name = a.scenario.as_deref().map_or_else(|| "reference".to_string(), stem);
             let out = a.out.unwrap_or_else(|| Path::new("out").join(&name));

@@ -398,3 +398,35 @@ fn an_ensemble_whose_flights_all_fail_reports_dashes() {
     assert_eq!(row, "| reference | 0 of 2 | - | - | - | - |", "{report}");
     assert!(!report.contains("NaN"), "{report}");
 }
+
+/// Options that were read and then not used, and counts with no bound, are refused
+/// before anything flies: `--seed` and `--lanes` with `--ensemble 0` (no draw),
+/// a paper base whose cases would not be what their names say (its belts off, or
+/// no brake force: the four flights were then two, labelled as four), and a
+/// `bench --ensemble-flights` beyond `--ensemble`'s bound (it panicked, exit 101,
+/// or aborted on the allocation, exit 134).
+#[test]
+fn options_that_would_not_be_used_and_unbounded_counts_are_refused() {
+    let tmp = tempfile::tempdir().unwrap();
+    let out = tmp.path().join("never");
+    let never = out.to_str().unwrap();
+    refused(&["paper", "--ensemble", "0", "--seed", "5", "--out", never], 1, &["--seed with --ensemble 0"]);
+    refused(&["paper", "--ensemble", "0", "--lanes", "8", "--out", never], 1, &["--lanes with --ensemble 0"]);
+    refused(&["run", "--ensemble", "0", "--seed", "5", "--out", never], 1, &["--seed with --ensemble 0"]);
+    refused(&["run", "--ensemble", "0", "--lanes", "8", "--out", never], 1, &["--lanes with --ensemble 0"]);
+    refused(&["paper", "--set", "brake.force=0", "--out", never], 1, &["`brake.force` = 0", "paper's four cases"]);
+    refused(&["paper", "--set", "belts.enabled=false", "--out", never], 1, &["`belts.enabled` = false"]);
+    for k in ["100001", "18446744073709551615", "-1"] {
+        refused(
+            &["bench", "--no-paper", "--sizes", "10", "--steps", "1", "--ensemble-flights", k],
+            2,
+            &["--ensemble-flights", "allowed a whole number of flights from 0 to 100000"],
+        );
+    }
+    assert!(!out.exists(), "nothing written");
+    // The nominal flights alone, with no option to spare, still fly.
+    netcast()
+        .args(["paper", "--quiet", "--ensemble", "0", "--set", "duration=0.02", "--out", never])
+        .assert()
+        .success();
+}

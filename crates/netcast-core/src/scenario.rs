@@ -745,6 +745,7 @@ impl Scenario {
     /// The paper's comparison built on this scenario, in order: `"no-control"` (no
     /// belts, `brake.force = 0`), `"belts"` (`brake.force = 0`), `"brake"` (no belts)
     /// and `"both"` (this scenario, the paper's "control added" when it is the default).
+    /// [`Scenario::check_paper_base`] says whether each case is then what its name says.
     pub fn paper_cases(&self) -> [(&'static str, Scenario); 4] {
         let mut none = self.clone();
         none.belts.enabled = false;
@@ -754,6 +755,39 @@ impl Scenario {
         let mut brake = self.clone();
         brake.belts.enabled = false;
         [("no-control", none), ("belts", belts), ("brake", brake), ("both", self.clone())]
+    }
+
+    /// Whether this scenario can be the base of [`Scenario::paper_cases`], so that
+    /// each case is what its name says: its belts on and a brake force above 0
+    /// (the cases take the belts off, and the brake's force to 0, from the base,
+    /// and `both` is the base itself). Else the key that is not, as
+    /// [`ScenarioError::OutOfRange`].
+    ///
+    /// ```
+    /// use netcast_core::Scenario;
+    /// let mut s = Scenario::default();
+    /// assert!(s.check_paper_base().is_ok());
+    /// s.brake.force = 0.0;
+    /// assert_eq!(s.check_paper_base().unwrap_err().key(), "brake.force");
+    /// ```
+    pub fn check_paper_base(&self) -> Result<(), ScenarioError> {
+        let why = "in the base of the paper's four cases (they take the belts off and the brake's force to 0 \
+                   from it, and `both` flies it as it is; `run` or `compare` flies other settings)";
+        if !self.belts.enabled {
+            return Err(ScenarioError::OutOfRange {
+                key: "belts.enabled".into(),
+                value: "false".into(),
+                allowed: format!("true {why}"),
+            });
+        }
+        if self.brake.force <= 0.0 || self.brake.force.is_nan() {
+            return Err(ScenarioError::OutOfRange {
+                key: "brake.force".into(),
+                value: self.brake.force.to_string(),
+                allowed: format!("> 0 {why}"),
+            });
+        }
+        Ok(())
     }
 
     /// Flight `flight` of the ensemble of `seed`: this scenario with its launch
