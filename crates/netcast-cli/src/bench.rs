@@ -138,7 +138,7 @@ fn batch_memory(flights: &[Scenario]) -> Result<f64, netcast_core::SimError> {
     let base = reset_peak();
     let mut sim = Simulation::<F64x<8>>::batch(&eight)?;
     for _ in 0..200 {
-        sim.step()?;
+        step(&mut sim)?;
     }
     let peak = (peak() - base).max(0) as f64;
     Ok(peak / (sim.model().node_count as f64 * 8.0))
@@ -158,7 +158,7 @@ pub struct BenchResult {
     pub rounds: usize,
     /// One entry per size.
     pub sizes: Vec<SizeResult>,
-    /// The ensemble measurement (null with `--no-ensemble`).
+    /// The ensemble measurement (null with `--ensemble-flights 0`).
     pub ensemble: Option<EnsembleResult>,
 }
 
@@ -183,6 +183,16 @@ impl Span {
     }
 }
 
+/// One step of a measurement, or [`netcast_core::SimError::Interrupted`] once a
+/// stop is asked: the measurements step their flights themselves, outside the run
+/// loop that polls the stop, so a Ctrl-C was swallowed until the sizes were done.
+fn step<R: netcast_core::lane::Real>(sim: &mut Simulation<R>) -> Result<(), netcast_core::SimError> {
+    if let Some(signal) = netcast_core::stop::requested() {
+        return Err(netcast_core::SimError::Interrupted { signal, time_s: sim.steps_taken() as f64 * sim.dt() });
+    }
+    sim.step()
+}
+
 /// Times one size: warm-up steps, then steps for the span.
 pub fn measure_size(n: usize, span: Span) -> Result<SizeResult, netcast_core::SimError> {
     let mut s = Scenario::default();
@@ -192,12 +202,12 @@ pub fn measure_size(n: usize, span: Span) -> Result<SizeResult, netcast_core::Si
     // Into the flight, so that the threads are taut and the tether pays out.
     let warm = 200;
     for _ in 0..warm {
-        sim.step()?;
+        step(&mut sim)?;
     }
     let start = Instant::now();
     let mut steps = 0u64;
     while !span.done(steps, start) {
-        sim.step()?;
+        step(&mut sim)?;
         steps += 1;
     }
     let wall = start.elapsed().as_secs_f64();

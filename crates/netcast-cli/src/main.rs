@@ -126,20 +126,20 @@ struct OptimizeArgs {
 
 #[derive(Args)]
 struct BenchArgs {
-    /// Print one JSON object instead of the table.
+    /// Print one JSON object instead of the table (with --quiet too: it is the result asked for).
     #[arg(long)]
     json: bool,
     /// Nodes per edge of the nets to time (comma-separated).
     #[arg(long, value_delimiter = ',', default_value = "10,50,100,200", value_parser = clap::value_parser!(u16).range(2..=1000))]
     sizes: Vec<u16>,
-    /// Wall time to step each size for, s.
-    #[arg(long, default_value_t = 2.0)]
+    /// Wall time to step each size for, s, in (0, 3600].
+    #[arg(long, default_value = "2", value_parser = bench_seconds)]
     seconds: f64,
     /// Step each size exactly K times instead of for --seconds: the same work, and the
     /// same peak memory, on every machine.
     #[arg(long, value_name = "K", conflicts_with = "seconds", value_parser = clap::value_parser!(u64).range(1..))]
     steps: Option<u64>,
-    /// Skip the 4-case paper comparison (about 20 s of CPU).
+    /// Skip the 4-case paper comparison (some 10 s of CPU).
     #[arg(long)]
     no_paper: bool,
     /// Measure everything this many times, the sizes in turn, and report medians.
@@ -148,16 +148,25 @@ struct BenchArgs {
     /// Also time each size on one thread in every round, and report the median ratio.
     #[arg(long)]
     against_one_thread: bool,
-    /// Lane width of the batched measurements: auto, 1, 2, 4 or 8.
-    #[arg(long, value_name = "L", default_value = "auto", value_parser = netcast_core::batch::Lanes::parse)]
-    lanes: netcast_core::batch::Lanes,
+    /// Lane width of the batched measurements (the ensemble's and the paper
+    /// comparison's): auto, 1, 2, 4 or 8 [default: auto].
+    #[arg(long, value_name = "L", value_parser = netcast_core::batch::Lanes::parse)]
+    lanes: Option<netcast_core::batch::Lanes>,
     /// Reference flights of the ensemble measurement, batched and alone (0: none; at
     /// most 100000, as --ensemble).
     #[arg(long, value_name = "K", default_value = "16", value_parser = parse_bench_flights, allow_hyphen_values = true)]
     ensemble_flights: usize,
-    /// Simulated duration of each ensemble flight, s.
-    #[arg(long, value_name = "S", default_value_t = 1.0, value_parser = positive_seconds)]
-    ensemble_duration: f64,
+    /// Simulated duration of each ensemble flight, s [default: 1].
+    #[arg(long, value_name = "S", value_parser = positive_seconds)]
+    ensemble_duration: Option<f64>,
+}
+
+/// `bench --seconds`: a wall time in (0, 3600] s.
+fn bench_seconds(s: &str) -> Result<f64, String> {
+    match s.parse::<f64>() {
+        Ok(x) if x.is_finite() && x > 0.0 && x <= 3600.0 => Ok(x),
+        _ => Err(format!("`{s}`: allowed a number of seconds in (0, 3600]")),
+    }
 }
 
 /// A finite duration in (0, 10000] s.
@@ -577,11 +586,24 @@ fn run_command(cli: Cli) -> Result<(), Error> {
             Ok(())
         }
         Command::Bench(a) => {
-            if !(a.seconds.is_finite() && a.seconds > 0.0 && a.seconds <= 3600.0) {
+            // An option with nothing to act on is refused, not read and dropped.
+            let unused = [
+                (
+                    a.ensemble_duration.is_some() && a.ensemble_flights == 0,
+                    "--ensemble-duration",
+                    "--ensemble-flights 0",
+                ),
+                (
+                    a.lanes.is_some() && a.ensemble_flights == 0 && a.no_paper,
+                    "--lanes",
+                    "--ensemble-flights 0 and --no-paper",
+                ),
+            ];
+            if let Some(&(_, option, with)) = unused.iter().find(|(unused, ..)| *unused) {
                 return Err(Error::Invalid {
-                    origin: "--seconds".into(),
-                    key: "seconds".into(),
-                    message: format!("--seconds {}: allowed a number in (0, 3600]", a.seconds),
+                    origin: option.into(),
+                    key: option.trim_start_matches('-').into(),
+                    message: format!("{option} with {with}: nothing it sets is measured; leave it out"),
                 });
             }
             let sizes: Vec<usize> = a.sizes.iter().map(|&n| n as usize).collect();
@@ -594,9 +616,9 @@ fn run_command(cli: Cli) -> Result<(), Error> {
                 paper: !a.no_paper,
                 rounds: a.rounds as usize,
                 against_one_thread: a.against_one_thread,
-                lanes: a.lanes,
+                lanes: a.lanes.unwrap_or_default(),
                 ensemble_flights: a.ensemble_flights,
-                ensemble_duration: a.ensemble_duration,
+                ensemble_duration: a.ensemble_duration.unwrap_or(1.0),
             };
             let result = bench::run(&options).map_err(|e| Error::Simulation { case: "bench".into(), source: e })?;
             if a.json {

@@ -404,7 +404,8 @@ fn an_ensemble_whose_flights_all_fail_reports_dashes() {
 /// a paper base whose cases would not be what their names say (its belts off, or
 /// no brake force: the four flights were then two, labelled as four), and a
 /// `bench --ensemble-flights` beyond `--ensemble`'s bound (it panicked, exit 101,
-/// or aborted on the allocation, exit 134).
+/// or aborted on the allocation, exit 134), and `bench`'s ensemble options with no
+/// ensemble to measure.
 #[test]
 fn options_that_would_not_be_used_and_unbounded_counts_are_refused() {
     let tmp = tempfile::tempdir().unwrap();
@@ -423,6 +424,14 @@ fn options_that_would_not_be_used_and_unbounded_counts_are_refused() {
             &["--ensemble-flights", "allowed a whole number of flights from 0 to 100000"],
         );
     }
+    let bench = ["bench", "--no-paper", "--sizes", "10", "--steps", "1", "--ensemble-flights", "0"];
+    refused(
+        &[&bench[..], &["--ensemble-duration", "3"]].concat(),
+        1,
+        &["--ensemble-duration with --ensemble-flights 0"],
+    );
+    refused(&[&bench[..], &["--lanes", "8"]].concat(), 1, &["--lanes with --ensemble-flights 0 and --no-paper"]);
+    refused(&["bench", "--no-paper", "--seconds", "0"], 2, &["--seconds", "allowed a number of seconds in (0, 3600]"]);
     assert!(!out.exists(), "nothing written");
     // The nominal flights alone, with no option to spare, still fly.
     netcast()

@@ -139,6 +139,26 @@ fn signals_stop_run_compare_and_paper_cleanly() {
     }
 }
 
+/// `bench` stopped by SIGINT while it steps a net size: it went on to the end of
+/// its 20 s and exited 0 (the measurements step outside the run loop that polls
+/// the stop); it now ends within a second with 130 and the one line.
+#[test]
+fn a_signal_stops_bench_while_it_steps_a_size() {
+    let child = netcast()
+        .args(["bench", "--sizes", "10", "--seconds", "20", "--no-paper", "--ensemble-flights", "0"])
+        .stdout(Stdio::null())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    std::thread::sleep(Duration::from_millis(800)); // stepping the 10 x 10 net by now
+    let (o, took) = signal_and_wait(child, "INT");
+    let err = stderr(&o);
+    assert_eq!(o.status.code(), Some(130), "{err}");
+    assert!(took < Duration::from_secs(1), "bench took {took:?} to stop");
+    assert_eq!(err.trim().lines().count(), 1, "one line: {err}");
+    assert!(err.contains("interrupted by SIGINT"), "{err}");
+}
+
 const SWEEP: &str = r#"
 name = "signals"
 metrics = ["max_area_m2"]
