@@ -439,3 +439,33 @@ fn options_that_would_not_be_used_and_unbounded_counts_are_refused() {
         .assert()
         .success();
 }
+
+/// With fewer than two draws that end well there is no interval: the paper's
+/// verdicts said "+0.000 s [NaN, NaN] ... not resolved: the interval holds 0"
+/// (one draw), and "NaN s [NaN, NaN]" when every draw was refused. They now say
+/// there are too few flights, as the differences table does.
+#[test]
+fn a_paper_verdict_without_an_interval_says_there_are_too_few_flights() {
+    let tmp = tempfile::tempdir().unwrap();
+    for (name, extra) in
+        [("one", &["--ensemble", "1"][..]), ("none", &["--ensemble", "2", "--set", "dispersion.mass_sd=1000"][..])]
+    {
+        let out = tmp.path().join(name);
+        let o = netcast()
+            .args(["paper", "--no-replay", "--set", "duration=0.05", "--out", out.to_str().unwrap()])
+            .args(extra)
+            .output()
+            .unwrap();
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        let terminal = String::from_utf8_lossy(&o.stdout).into_owned();
+        let report = std::fs::read_to_string(out.join("report.md")).unwrap();
+        for text in [&terminal, &report] {
+            let verdicts: Vec<&str> =
+                text.lines().filter(|l| l.contains("effective working time") && l.starts_with("- **")).collect();
+            assert_eq!(verdicts.len(), 3, "{name}: {text}");
+            for v in verdicts {
+                assert!(v.contains("too few flights to compare") && !v.contains("NaN"), "{name}: {v}");
+            }
+        }
+    }
+}

@@ -141,6 +141,16 @@ pub fn answers(ensembles: &[Ensemble], reference: &Ensemble) -> String {
     for e in ensembles.iter().filter(|e| e.name != reference.name) {
         let d = Difference::of(e, reference, "effective_time_s");
         let st = &d.stats;
+        if !st.mean.is_finite() || !st.sd.is_finite() {
+            // No interval (fewer than two draws that ended well in both cases): no
+            // verdict, and no "[NaN, NaN]".
+            let _ = writeln!(
+                s,
+                "- **{}**: effective working time against {}: too few flights to compare ({} draw(s) ended well in both; an interval needs two).",
+                e.name, reference.name, st.n
+            );
+            continue;
+        }
         let better = if !d.resolved() {
             "not resolved: the interval holds 0, so these flights cannot say whether it is longer or shorter"
         } else if st.mean > 0.0 {
