@@ -441,7 +441,7 @@ fn run_command(cli: Cli) -> Result<(), Error> {
             let cases: Vec<(String, Scenario)> =
                 base.paper_cases().into_iter().map(|(name, s)| (name.to_string(), s)).collect();
             let title = "netcast paper: the reference net without and with control";
-            warn_if_huge(&cases.iter().map(|(_, s)| s.clone()).collect::<Vec<_>>());
+            warn_if_huge(&cases.iter().map(|(_, s)| s.clone()).collect::<Vec<_>>(), a.ensemble);
             let (staging, results) = run_cases(&a.out, cases.clone(), !a.no_replay, quiet)?;
             let ensembles = if a.ensemble > 0 {
                 let ensembles = fly_ensembles(&cases, a.ensemble, seed, lanes, quiet);
@@ -490,9 +490,7 @@ fn run_command(cli: Cli) -> Result<(), Error> {
             let scenario = scenario_file::load(a.scenario.as_deref(), &a.overrides.set)?;
             let name = a.scenario.as_deref().map_or_else(|| "reference".to_string(), stem);
             let out = a.out.unwrap_or_else(|| Path::new("out").join(&name));
-            if a.ensemble.is_none_or(|k| k == 0) {
-                warn_if_huge(std::slice::from_ref(&scenario));
-            }
+            warn_if_huge(std::slice::from_ref(&scenario), a.ensemble.unwrap_or(0));
             let staging = Staging::new(&out)?;
             if let Some(k) = a.ensemble.filter(|&k| k > 0) {
                 if a.no_replay {
@@ -663,15 +661,21 @@ fn run_command(cli: Cli) -> Result<(), Error> {
     }
 }
 
-/// Prints a warning, before they start, when flights run side by side are
-/// estimated over 4 GB or 30 minutes on this machine ([`Estimate`]).
-fn warn_if_huge(scenarios: &[Scenario]) {
+/// Prints a warning, before they start, when flights run side by side, and then
+/// `draws` draws of each of them, are estimated over 4 GB or 30 minutes on this
+/// machine ([`Estimate`]).
+fn warn_if_huge(scenarios: &[Scenario], draws: usize) {
     let threads = rayon::current_num_threads();
-    let flights: Vec<Estimate> = scenarios
-        .iter()
-        .filter_map(|s| netcast_core::Model::build(s).ok().map(|m| Estimate::of(s, &m, threads)))
-        .collect();
-    let estimate = if flights.len() == 1 { flights[0] } else { Estimate::side_by_side(&flights, threads) };
+    let built: Vec<(&Scenario, netcast_core::Model)> =
+        scenarios.iter().filter_map(|s| netcast_core::Model::build(s).ok().map(|m| (s, m))).collect();
+    let flights: Vec<Estimate> = built.iter().map(|(s, m)| Estimate::of(s, m, threads)).collect();
+    let mut estimate = if flights.len() == 1 { flights[0] } else { Estimate::side_by_side(&flights, threads) };
+    if draws > 0 {
+        for (s, m) in &built {
+            let one = Estimate::of(s, m, 1);
+            estimate = estimate.then(&Estimate::ensemble(&one, draws, !s.has_capture(), threads));
+        }
+    }
     if let Some(w) = estimate.warning() {
         eprintln!("{w}");
     }

@@ -32,17 +32,10 @@ fn check_warns_of_a_huge_run() {
 }
 
 /// `run` says so before it starts; the test stops it at the warning.
-#[test]
-fn run_warns_before_a_huge_run_starts() {
-    let dir = tempfile::tempdir().unwrap();
-    let out = dir.path().join("huge");
-    let mut child = netcast()
-        .args(["run", "--out", out.to_str().unwrap()])
-        .args(HUGE)
-        .stdout(Stdio::null())
-        .stderr(Stdio::piped())
-        .spawn()
-        .unwrap();
+/// Runs `netcast <args>`, takes the first line of its standard error (30 s at
+/// most), then stops it with SIGTERM.
+fn first_line_then_stop(args: &[&str]) -> String {
+    let mut child = netcast().args(args).stdout(Stdio::null()).stderr(Stdio::piped()).spawn().unwrap();
     let stderr = child.stderr.take().unwrap();
     let (tx, rx) = std::sync::mpsc::channel();
     std::thread::spawn(move || {
@@ -54,6 +47,33 @@ fn run_warns_before_a_huge_run_starts() {
     let first = rx.recv_timeout(Duration::from_secs(30)).unwrap_or_default();
     let _ = Command::new("kill").args(["-TERM", &child.id().to_string()]).status();
     child.wait().unwrap();
+    first
+}
+
+#[test]
+fn run_warns_before_a_huge_run_starts() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("huge");
+    let first = first_line_then_stop(&[&["run", "--out", out.to_str().unwrap()][..], &HUGE].concat());
     assert!(first.starts_with("warning: a huge run (over 30 minutes): estimated 1,000,125 nodes"), "{first:?}");
     assert!(!out.exists());
+}
+
+/// An ensemble of many small flights is warned about too: the warning looked at
+/// the nominal flight alone, so 100,000 draws (some 13 h) started without one.
+#[test]
+fn an_ensemble_of_many_draws_is_warned_about() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("many");
+    let first = first_line_then_stop(&["run", "--ensemble", "100000", "--out", out.to_str().unwrap()]);
+    assert!(first.starts_with("warning: a huge run (over 30 minutes): estimated 22,500,225 nodes"), "{first:?}");
+    let first = first_line_then_stop(&["paper", "--ensemble", "100000", "--out", out.to_str().unwrap()]);
+    assert!(first.starts_with("warning: a huge run (over 30 minutes)"), "{first:?}");
+    assert!(!out.exists());
+    // 16 draws of the reference are not.
+    let o = netcast()
+        .args(["paper", "--quiet", "--set", "duration=0.02", "--out", out.to_str().unwrap()])
+        .output()
+        .unwrap();
+    assert!(o.status.success() && o.stderr.is_empty(), "{}", String::from_utf8_lossy(&o.stderr));
 }

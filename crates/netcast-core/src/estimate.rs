@@ -15,6 +15,9 @@ use crate::{Model, Scenario};
 pub const BYTES_PER_NODE: f64 = 300.0;
 /// Core time per segment and per step, ns (`netcast bench`: 7.2 to 10.1).
 pub const NS_PER_SEGMENT_STEP: f64 = 9.0;
+/// Core time per segment and per step of a flight batched in SIMD lanes, ns
+/// (`netcast bench`, 4 lanes: 4.5 to 5.0 per flight).
+pub const NS_PER_SEGMENT_STEP_BATCHED: f64 = 5.0;
 /// Above this estimated heap a run is warned about, bytes (4 GB).
 pub const WARN_MEMORY_BYTES: f64 = 4e9;
 /// Above this estimated wall time a run is warned about, s (30 minutes).
@@ -73,6 +76,46 @@ impl Estimate {
             memory_bytes: flights.iter().map(|e| e.memory_bytes).sum(),
             wall_s: (core_s / threads as f64).max(longest),
             threads,
+        }
+    }
+
+    /// An ensemble of `draws` flights like `flight` (its estimate on one thread) on
+    /// `threads` threads, `batched` when they fly in SIMD lanes (a flight with a
+    /// target or a drawstring flies alone): the core time of every draw shared by
+    /// the threads, and the heap of the flights in the air at once, some eight a
+    /// thread.
+    ///
+    /// ```
+    /// use netcast_core::estimate::Estimate;
+    /// let one = Estimate::from_counts(121, 400, 600_000, 1);
+    /// let e = Estimate::ensemble(&one, 100_000, true, 2);
+    /// assert!(e.wall_s > 30.0 * 60.0 && e.memory_bytes < 1e7);
+    /// ```
+    pub fn ensemble(flight: &Estimate, draws: usize, batched: bool, threads: usize) -> Estimate {
+        let threads = threads.max(1).min(draws.max(1));
+        let ns = if batched { NS_PER_SEGMENT_STEP_BATCHED } else { NS_PER_SEGMENT_STEP };
+        let core_s = draws as f64 * flight.steps as f64 * flight.segments as f64 * ns * 1e-9;
+        let aloft = draws.min(8 * threads);
+        Estimate {
+            nodes: flight.nodes * draws,
+            segments: flight.segments * draws,
+            steps: flight.steps,
+            memory_bytes: flight.memory_bytes * aloft as f64,
+            wall_s: core_s / threads as f64,
+            threads,
+        }
+    }
+
+    /// Two phases run one after the other (the nominal flights, then the
+    /// ensembles): the wall times add up, the heap is the larger.
+    pub fn then(&self, next: &Estimate) -> Estimate {
+        Estimate {
+            nodes: self.nodes + next.nodes,
+            segments: self.segments + next.segments,
+            steps: self.steps.max(next.steps),
+            memory_bytes: self.memory_bytes.max(next.memory_bytes),
+            wall_s: self.wall_s + next.wall_s,
+            threads: self.threads.max(next.threads),
         }
     }
 
