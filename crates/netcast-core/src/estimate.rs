@@ -2,7 +2,7 @@
 //! size of its model and its number of steps (issue 16: warn before a huge run).
 //!
 //! The constants are the figures `netcast bench` measured (docs/performance.md):
-//! 286 to 294 heap bytes per node at N = 10 to 200, and 7.2 to 10.1 ns of one
+//! 292 to 298 heap bytes per node at N = 10 to 200, and 7.2 to 10.1 ns of one
 //! core per segment-step (a whole step, every force evaluation included, divided
 //! by the segments). An estimate is good to a factor of about 1.5 on the build
 //! machine; a slower machine takes longer.
@@ -11,7 +11,7 @@ use crate::forces::PARALLEL_MIN;
 use crate::sim::Cadence;
 use crate::{Model, Scenario};
 
-/// Heap bytes per node of a flight (`netcast bench`: 286 to 294).
+/// Heap bytes per node of a flight (`netcast bench`: 292 to 298).
 pub const BYTES_PER_NODE: f64 = 300.0;
 /// Core time per segment and per step, ns (`netcast bench`: 7.2 to 10.1).
 pub const NS_PER_SEGMENT_STEP: f64 = 9.0;
