@@ -49,44 +49,10 @@ pub const TIMESERIES_COLUMNS: [&str; 30] = [
     "launched_j",
 ];
 
-/// The values of one row in the order of [`TIMESERIES_COLUMNS`] (the first of
-/// [`timeseries_values`]).
-fn timeseries_row(r: &Row) -> [f64; 30] {
-    let e = &r.energy;
-    let (p, v) = (r.com.position, r.com.velocity);
-    let t = &r.max_tension;
-    [
-        r.t_s,
-        r.spread_area_m2,
-        r.hull_area_m2,
-        r.area_fraction,
-        p.x,
-        p.y,
-        p.z,
-        v.x,
-        v.y,
-        v.z,
-        v.length(),
-        e.kinetic_j,
-        e.elastic_threads_j,
-        e.elastic_belts_j,
-        e.damping_j,
-        e.tearing_j,
-        e.brake_j,
-        e.environment_work_j,
-        e.closure_rel,
-        r.released_length_m,
-        r.brake_force_n,
-        r.belts_torn as f64,
-        r.belts_broken as f64,
-        t.mesh,
-        t.edge,
-        t.diagonal,
-        t.riser,
-        t.tether,
-        e.initial_j,
-        e.launched_j,
-    ]
+/// A body's position, velocity and speed as the columns give them: x, y, z (m),
+/// vx, vy, vz and |v| (m/s).
+fn motion(p: DVec3, v: DVec3) -> [f64; 7] {
+    [p.x, p.y, p.z, v.x, v.y, v.z, v.length()]
 }
 
 /// The columns `timeseries.csv` adds after [`TIMESERIES_COLUMNS`] when the flight
@@ -127,25 +93,37 @@ pub fn timeseries_columns(scenario: &Scenario) -> Vec<&'static str> {
 /// order of [`timeseries_columns`]: what the file holds, before it is formatted
 /// (the Python module's `timeseries` reads them from here).
 pub fn timeseries_values(scenario: &Scenario, r: &Row) -> Vec<f64> {
-    let mut values = timeseries_row(r).to_vec();
+    let (e, t) = (&r.energy, &r.max_tension);
+    let mut values = vec![r.t_s, r.spread_area_m2, r.hull_area_m2, r.area_fraction];
+    values.extend(motion(r.com.position, r.com.velocity));
+    values.extend([
+        e.kinetic_j,
+        e.elastic_threads_j,
+        e.elastic_belts_j,
+        e.damping_j,
+        e.tearing_j,
+        e.brake_j,
+        e.environment_work_j,
+        e.closure_rel,
+        r.released_length_m,
+        r.brake_force_n,
+        r.belts_torn as f64,
+        r.belts_broken as f64,
+        t.mesh,
+        t.edge,
+        t.diagonal,
+        t.riser,
+        t.tether,
+        e.initial_j,
+        e.launched_j,
+    ]);
+    debug_assert_eq!(values.len(), TIMESERIES_COLUMNS.len());
     if scenario.target.shape != TargetShape::None {
         let c = r.capture.as_ref().expect("a flight with a target has its capture row");
-        let (p, v) = (c.target_position, c.target_velocity);
-        values.extend([
-            c.contacts as f64,
-            c.contact_nodes as f64,
-            c.contact_force_n,
-            p.x,
-            p.y,
-            p.z,
-            v.x,
-            v.y,
-            v.z,
-            v.length(),
-        ]);
+        values.extend([c.contacts as f64, c.contact_nodes as f64, c.contact_force_n]);
+        values.extend(motion(c.target_position, c.target_velocity));
     }
     if scenario.has_capture() {
-        let e = &r.energy;
         values.extend([e.target_kinetic_j, e.contact_elastic_j, e.contact_j, e.friction_j, e.closing_j]);
     }
     values
