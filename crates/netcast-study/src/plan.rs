@@ -653,6 +653,18 @@ impl LoadedPlan {
         };
         for (k, v) in flatten(&plan.set) {
             base.set(&k, &toml_text(&v)).map_err(|e| err(format!("[set] `{k}`: {e}")))?;
+            // A parameter or a variable is applied after [set]: its value would never be flown.
+            let swept = plan.parameter.iter().enumerate().map(|(j, q)| (format!("parameter[{j}]"), &q.key));
+            let varied = plan.variable.iter().enumerate().map(|(j, q)| (format!("variable[{j}]"), &q.key));
+            // A whole array in [set] (`pilots.speed = [...]`) holds each of its elements.
+            let within = |a: &str, b: &str| b.strip_prefix(a).is_some_and(|rest| rest.starts_with('.'));
+            let hit = |key: &str| keys_overlap(key, &k) || within(&k, key) || within(key, &k);
+            if let Some((place, key)) = swept.chain(varied).find(|(_, key)| hit(key)) {
+                return Err(err(format!(
+                    "[set] `{k}`: {place} sets `{key}` in every run, so the value of [set] would never be \
+                     flown: leave it out of [set]"
+                )));
+            }
         }
         base.validate().map_err(|e| err(format!("the base scenario with [set] applied is invalid: {e}")))?;
         let mut names: Vec<String> = Vec::new();
@@ -1513,6 +1525,25 @@ mod tests {
              [[parameter]]\nkey = \"pilots.speed.2\"\nvalues = [21.0]\n",
         );
         assert!(e.contains("case[0] (`a`)") && e.contains("`pilots.speed.2`"), "{e}");
+    }
+
+    /// A `[set]` of a key that a parameter sweeps or a variable varies was taken and
+    /// never flown (the parameter's or variable's value replaced it in every run).
+    #[test]
+    fn a_set_of_a_swept_or_varied_key_is_refused_naming_both() {
+        let refused = |text: &str| load(text).expect_err("refused").to_string();
+        let e = refused(
+            "[set]\nduration = 0.3\n\"belts.force\" = 3.0\n[[parameter]]\nkey = \"belts.force\"\nvalues = [1.0, 2.0]\n",
+        );
+        assert!(e.contains("[set] `belts.force`") && e.contains("parameter[0] sets `belts.force`"), "{e}");
+        let e = refused(
+            "[set]\npilots = { speed = [20.0, 20.0, 20.0, 20.0] }\n\
+             [[variable]]\nkey = \"pilots.speed.*\"\nmin = 15.0\nmax = 25.0\n\
+             [[objective]]\nmetric = \"effective_time_s\"\nsense = \"max\"\n",
+        );
+        assert!(e.contains("[set] `pilots.speed`") && e.contains("variable[0] sets `pilots.speed.*`"), "{e}");
+        // Another key in [set] is the base of every run, as before.
+        assert!(load("[set]\n\"brake.force\" = 3.0\n[[parameter]]\nkey = \"belts.force\"\nvalues = [1.0]\n").is_ok());
     }
 
     #[test]
