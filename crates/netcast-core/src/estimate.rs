@@ -150,10 +150,11 @@ impl Estimate {
         }
         (!why.is_empty()).then(|| {
             format!(
-                "warning: a huge run ({}): estimated {} ({:.0} ns per segment-step and {:.0} bytes per node, as `netcast bench` measured); Ctrl-C stops it",
+                "warning: a huge run ({}): estimated {} ({:.0} ns per segment-step, {:.0} batched, and {:.0} bytes per node, as `netcast bench` measured); Ctrl-C stops it",
                 why.join(" and "),
                 self.describe(),
                 NS_PER_SEGMENT_STEP,
+                NS_PER_SEGMENT_STEP_BATCHED,
                 BYTES_PER_NODE
             )
         })
