@@ -656,10 +656,7 @@ impl LoadedPlan {
             // A parameter or a variable is applied after [set]: its value would never be flown.
             let swept = plan.parameter.iter().enumerate().map(|(j, q)| (format!("parameter[{j}]"), &q.key));
             let varied = plan.variable.iter().enumerate().map(|(j, q)| (format!("variable[{j}]"), &q.key));
-            // A whole array in [set] (`pilots.speed = [...]`) holds each of its elements.
-            let within = |a: &str, b: &str| b.strip_prefix(a).is_some_and(|rest| rest.starts_with('.'));
-            let hit = |key: &str| keys_overlap(key, &k) || within(&k, key) || within(key, &k);
-            if let Some((place, key)) = swept.chain(varied).find(|(_, key)| hit(key)) {
+            if let Some((place, key)) = swept.chain(varied).find(|(_, key)| set_overlaps(&k, key)) {
                 return Err(err(format!(
                     "[set] `{k}`: {place} sets `{key}` in every run, so the value of [set] would never be \
                      flown: leave it out of [set]"
@@ -678,7 +675,7 @@ impl LoadedPlan {
                 s.set(&k, &toml_text(&v)).map_err(|e| err(format!("case[{i}] (`{}`) set `{k}`: {e}", c.name)))?;
                 // A parameter is applied after the case's set: the case's value would
                 // never be flown.
-                if let Some((j, q)) = plan.parameter.iter().enumerate().find(|(_, q)| keys_overlap(&q.key, &k)) {
+                if let Some((j, q)) = plan.parameter.iter().enumerate().find(|(_, q)| set_overlaps(&k, &q.key)) {
                     return Err(err(format!(
                         "case[{i}] (`{}`) set `{k}`: parameter[{j}] sweeps `{}`, whose values replace the case's \
                          in every run: set the key in the case or sweep it, not both",
@@ -1158,6 +1155,14 @@ pub fn dispersion_keys(key: &str) -> Vec<String> {
     }
 }
 
+/// Whether a value set at `set` (a key of `[set]` or of a case's `set`, which may
+/// be a whole array: `pilots.speed`) is one that `key` (a swept or varied key,
+/// which may be `pilots.speed.*`) sets too.
+fn set_overlaps(set: &str, key: &str) -> bool {
+    let within = |a: &str, b: &str| b.strip_prefix(a).is_some_and(|rest| rest.starts_with('.'));
+    keys_overlap(key, set) || within(set, key) || within(key, set)
+}
+
 /// Whether two dotted keys set the same value (`pilots.speed.*` stands for every pilot).
 pub fn keys_overlap(a: &str, b: &str) -> bool {
     let b = dispersion_keys(b);
@@ -1525,6 +1530,12 @@ mod tests {
              [[parameter]]\nkey = \"pilots.speed.2\"\nvalues = [21.0]\n",
         );
         assert!(e.contains("case[0] (`a`)") && e.contains("`pilots.speed.2`"), "{e}");
+        // A case's whole array holds each of its elements.
+        let e = refused(
+            "[[case]]\nname = \"a\"\nset = { pilots = { speed = [20.0, 20.0, 20.0, 20.0] } }\n\
+             [[parameter]]\nkey = \"pilots.speed.2\"\nvalues = [21.0]\n",
+        );
+        assert!(e.contains("case[0] (`a`) set `pilots.speed`") && e.contains("`pilots.speed.2`"), "{e}");
     }
 
     /// A `[set]` of a key that a parameter sweeps or a variable varies was taken and
