@@ -163,17 +163,19 @@ struct BenchArgs {
 
 /// `bench --seconds`: a wall time in (0, 3600] s.
 fn bench_seconds(s: &str) -> Result<f64, String> {
-    match s.parse::<f64>() {
-        Ok(x) if x.is_finite() && x > 0.0 && x <= 3600.0 => Ok(x),
-        _ => Err(format!("`{s}`: allowed a number of seconds in (0, 3600]")),
-    }
+    seconds_up_to(s, 3600.0)
 }
 
-/// A finite duration in (0, 10000] s.
+/// A simulated duration in (0, 10000] s.
 fn positive_seconds(s: &str) -> Result<f64, String> {
+    seconds_up_to(s, 1e4)
+}
+
+/// A finite number of seconds in (0, `most`].
+fn seconds_up_to(s: &str, most: f64) -> Result<f64, String> {
     match s.parse::<f64>() {
-        Ok(x) if x.is_finite() && x > 0.0 && x <= 1e4 => Ok(x),
-        _ => Err(format!("a duration in (0, 10000] s, not `{s}`")),
+        Ok(x) if x.is_finite() && x > 0.0 && x <= most => Ok(x),
+        _ => Err(format!("`{s}`: allowed a number of seconds in (0, {most}]")),
     }
 }
 
