@@ -513,7 +513,11 @@ impl<R: Real> Simulation<R> {
         };
         let Cadence { dt, steps_per_row, total_steps } = cadence;
         let snaps = scenario.output.snapshots as u64;
-        let snapshot_steps = (0..=snaps).map(|k| (k * total_steps + snaps / 2) / snaps).collect();
+        // Equal times to the nearest step; a flight of fewer steps than intervals
+        // would repeat steps, and the run loop takes one snapshot a step, so each
+        // step is kept once (a snapshot at every step, the last at the end).
+        let mut snapshot_steps: Vec<u64> = (0..=snaps).map(|k| (k * total_steps + snaps / 2) / snaps).collect();
+        snapshot_steps.dedup();
         let state = State::initial(&model, &lanes);
         let mut current = Evaluation::new(&model);
         {
