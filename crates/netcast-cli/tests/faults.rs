@@ -361,6 +361,46 @@ fn write_failure_in_a_study_keeps_the_stored_runs() {
     assert!(e.contains("(200 reused, 0 run now)"), "{e}");
 }
 
+/// A finished study run again under a file-size limit that its figures pass (the
+/// same command, e.g. to redraw them): the figure that fails is named, and every
+/// figure of the first run stays whole, the same bytes, with no temporary file
+/// beside it. The figures were drawn in place: the failed one was left cut short
+/// over the good one.
+#[test]
+fn write_failure_of_a_study_figure_keeps_the_earlier_figures() {
+    let dir = tempfile::tempdir().unwrap();
+    let plan = dir.path().join("plan.toml");
+    std::fs::write(&plan, SWEEP.replace("count = 200", "count = 3")).unwrap();
+    let out = dir.path().join("study");
+    let args = ["sweep", plan.to_str().unwrap(), "--out", out.to_str().unwrap(), "-q"];
+    let first = netcast().args(args).output().unwrap();
+    assert!(first.status.success(), "{}", stderr(&first));
+    // Each file of the figures folder: its name, size and bytes.
+    let figures = || -> Vec<(String, usize, Vec<u8>)> {
+        let mut v: Vec<_> = std::fs::read_dir(out.join("figures"))
+            .unwrap()
+            .flatten()
+            .map(|e| {
+                let bytes = std::fs::read(e.path()).unwrap();
+                (e.file_name().to_string_lossy().into_owned(), bytes.len(), bytes)
+            })
+            .collect();
+        v.sort();
+        v
+    };
+    let sizes = |v: &[(String, usize, Vec<u8>)]| v.iter().map(|(n, l, _)| format!("{n} {l}")).collect::<Vec<_>>();
+    let before = figures();
+    assert!(before.iter().any(|(n, l, _)| n.ends_with(".png") && *l > 40 * 512), "{:?}", sizes(&before));
+    let o = under_file_limit(40, &args);
+    let err = fails_naming(&o, &format!("cannot write {}", out.join("figures").display()));
+    assert!(err.contains("too large"), "{err}");
+    let after = figures();
+    assert!(after == before, "the figures changed: {:?}, before {:?}", sizes(&after), sizes(&before));
+    let again = netcast().args(args).output().unwrap();
+    assert!(again.status.success(), "{}", stderr(&again));
+    assert!(figures() == before, "redrawn: {:?}", sizes(&figures()));
+}
+
 /// Two studies into the same folder at once (`sweep` and `optimize`): the second
 /// refuses, naming the folder, and leaves the first's runs alone; the lock goes
 /// with the first.

@@ -139,24 +139,49 @@ fn class_colour(c: ThreadClass) -> RGBColor {
 /// either backend. For the figures of this crate and of the design studies; the
 /// caller has `plotters::prelude::*` in scope and an `Error::write(path, cause)`,
 /// into which a failure turns, naming the file.
+///
+/// Each file is drawn whole or not at all: into a temporary file beside it
+/// ([`crate::outdir::temporary_file`]), renamed into place once drawn and removed
+/// if the drawing fails. A study draws its figures in its own folder, over those of
+/// an earlier run: a failed write (a full disk) keeps the earlier figure whole.
 #[macro_export]
 macro_rules! png_and_svg {
     ($dir:expr, $stem:expr, $size:expr, $draw:ident, $($arg:expr),*) => {{
         $crate::figures::register_fonts();
         std::fs::create_dir_all($dir).map_err(|e| Error::write($dir, e))?;
         let png = $dir.join(format!("{}.png", $stem));
-        {
-            let root = BitMapBackend::new(&png, $size).into_drawing_area();
+        let tmp = $crate::outdir::temporary_file(&png);
+        let drawn: std::result::Result<(), Error> = (|| {
+            let root = BitMapBackend::new(&tmp, $size).into_drawing_area();
             $draw(&root, $($arg),*).map_err(|e| Error::write(&png, e))?;
-            root.present().map_err(|e| Error::write(&png, e))?;
-        }
+            root.present().map_err(|e| Error::write(&png, e))
+        })();
+        $crate::figures::put_in_place(&tmp, &png, drawn, |e| Error::write(&png, e))?;
         let svg = $dir.join(format!("{}.svg", $stem));
-        {
-            let root = SVGBackend::new(&svg, $size).into_drawing_area();
+        let tmp = $crate::outdir::temporary_file(&svg);
+        let drawn: std::result::Result<(), Error> = (|| {
+            let root = SVGBackend::new(&tmp, $size).into_drawing_area();
             $draw(&root, $($arg),*).map_err(|e| Error::write(&svg, e))?;
-            root.present().map_err(|e| Error::write(&svg, e))?;
-        }
+            root.present().map_err(|e| Error::write(&svg, e))
+        })();
+        $crate::figures::put_in_place(&tmp, &svg, drawn, |e| Error::write(&svg, e))?;
     }};
+}
+
+/// The end of a figure drawn into the temporary file `tmp` ([`png_and_svg!`]):
+/// renamed over `path` if `drawn` is Ok, else removed (as it is when the rename
+/// fails, whose error `rename_error` turns into the caller's).
+pub fn put_in_place<E>(
+    tmp: &Path,
+    path: &Path,
+    drawn: std::result::Result<(), E>,
+    rename_error: impl FnOnce(std::io::Error) -> E,
+) -> std::result::Result<(), E> {
+    let renamed = drawn.and_then(|()| std::fs::rename(tmp, path).map_err(rename_error));
+    if renamed.is_err() {
+        let _ = std::fs::remove_file(tmp);
+    }
+    renamed
 }
 
 /// Writes every figure of [`FIGURES`] for `cases` into `dir`.

@@ -177,8 +177,7 @@ impl Drop for Lock {
 pub fn write_file(path: &Path, bytes: &[u8]) -> Result<()> {
     use std::io::Write;
     let dir = path.parent().filter(|p| !p.as_os_str().is_empty()).unwrap_or(Path::new("."));
-    let name = path.file_name().map_or_else(|| "file".into(), |n| n.to_string_lossy().into_owned());
-    let tmp = dir.join(format!(".tmp-{}-{name}", std::process::id()));
+    let tmp = temporary_file(path);
     let written = std::fs::File::create(&tmp).and_then(|mut f| {
         f.write_all(bytes)?;
         f.sync_all()
@@ -191,6 +190,14 @@ pub fn write_file(path: &Path, bytes: &[u8]) -> Result<()> {
         let _ = d.sync_all();
     }
     Ok(())
+}
+
+/// The temporary file through which this process writes the file `path` whole:
+/// `.tmp-PID-NAME` in the same folder (so a rename puts it in place), where a
+/// study's next start removes it if the process was killed.
+pub fn temporary_file(path: &Path) -> PathBuf {
+    let name = path.file_name().map_or_else(|| "file".into(), |n| n.to_string_lossy().into_owned());
+    path.with_file_name(format!(".tmp-{}-{name}", std::process::id()))
 }
 
 /// The staging folder of `dest` for this process: `.NAME.partial-PID` beside it.

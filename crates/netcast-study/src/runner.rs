@@ -351,6 +351,7 @@ pub(crate) fn prepare(out: &Path, info: &StudyInfo) -> Result<netcast_io::outdir
     let json = serde_json::to_vec_pretty(info).map_err(|e| Error::write(&path, e))?;
     write_atomic(&path, &json)?;
     clean_temporaries(&out.join("runs"));
+    clean_temporaries(&out.join("figures"));
     clean_temporaries(out);
     Ok(lock)
 }
