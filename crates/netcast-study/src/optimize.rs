@@ -216,6 +216,9 @@ pub fn run_optimize(plan: &LoadedPlan, out: &Path, opts: &Options) -> Result<Opt
     columns.extend(p.variable.iter().map(|v| v.key.clone()));
     let candidate_inputs = columns.clone();
     columns.extend(draw_keys.iter().cloned());
+    // A draw of a varied key is named `KEY (drawn)`: the key's column holds the candidate's value.
+    let columns = crate::record::column_names(columns.iter().map(String::as_str));
+    let dispersion_columns = columns[candidate_inputs.len()..].to_vec();
     let candidates = s.population * s.generations;
     let info = StudyInfo {
         netcast_version: netcast_core::VERSION.to_string(),
@@ -226,7 +229,7 @@ pub fn run_optimize(plan: &LoadedPlan, out: &Path, opts: &Options) -> Result<Opt
         shard: None,
         columns,
         parameter_columns: p.variable.iter().map(|v| v.key.clone()).collect(),
-        dispersion_columns: draw_keys.clone(),
+        dispersion_columns,
         metrics: plan.metrics.clone(),
         points: candidates,
         samples,

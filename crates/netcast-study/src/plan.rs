@@ -531,7 +531,8 @@ pub struct RunList {
     pub columns: Vec<String>,
     /// The columns that are swept parameters (not dispersions, not the case).
     pub parameter_columns: Vec<String>,
-    /// The columns that are random dispersions.
+    /// The columns that are random dispersions (a draw of a swept key named
+    /// `KEY (drawn)`: [`crate::record::column_names`]).
     pub dispersion_columns: Vec<String>,
     /// Parameter points (cases x grid or sample points).
     pub points: usize,
@@ -1040,7 +1041,11 @@ impl LoadedPlan {
         }
         let parameter_columns: Vec<String> = p.parameter.iter().map(|q| q.key.clone()).collect();
         columns.extend(parameter_columns.iter().cloned());
+        // A draw of a swept key is named `KEY (drawn)`: the key's column holds the swept value.
+        let head = columns.len();
         columns.extend(draw_keys.iter().cloned());
+        let columns = crate::record::column_names(columns.iter().map(String::as_str));
+        let dispersion_columns = columns[head..].to_vec();
         let mut runs = Vec::new();
         let mut point = 0;
         for case in &cases {
@@ -1068,7 +1073,7 @@ impl LoadedPlan {
                 point += 1;
             }
         }
-        Ok(RunList { runs, columns, parameter_columns, dispersion_columns: draw_keys, points: point, samples, grid2 })
+        Ok(RunList { runs, columns, parameter_columns, dispersion_columns, points: point, samples, grid2 })
     }
 
     /// The inputs of each Monte Carlo draw about the point `nominal` (one list of

@@ -37,7 +37,9 @@ pub struct RunRecord {
     pub index: usize,
     /// Fingerprint of everything that determines the run (base scenario and inputs).
     pub fingerprint: String,
-    /// The inputs, as `[key, TOML text]`, in column order.
+    /// The inputs, as `[column, TOML text]`, in column order: each named by its
+    /// key, but a draw of a key that a parameter or variable also sets by
+    /// [`DRAWN`] after it (see [`column_names`]).
     pub inputs: Vec<(String, String)>,
     /// How it ended.
     pub status: Status,
@@ -59,9 +61,28 @@ pub fn fnv1a(bytes: &[u8]) -> u64 {
     h
 }
 
-/// The inputs of a run as `[key, TOML text]`.
+/// What the column of a Monte Carlo draw is named after its key when a
+/// `[[parameter]]` sweeps (a `[[variable]]` varies) that key too: the parameter's
+/// column, named by the key, holds the swept value, and `KEY (drawn)` the value
+/// drawn about it, the one flown.
+pub const DRAWN: &str = " (drawn)";
+
+/// The column names of inputs set in this order (case, parameters or variables,
+/// then draws): each its key, but a key that an earlier input sets too (a draw
+/// scattered about a swept value) is `KEY (drawn)`, so that every name is unique.
+pub fn column_names<'a>(keys: impl IntoIterator<Item = &'a str>) -> Vec<String> {
+    let mut out: Vec<String> = Vec::new();
+    for key in keys {
+        let name = if out.iter().any(|n| n == key) { format!("{key}{DRAWN}") } else { key.to_string() };
+        out.push(name);
+    }
+    out
+}
+
+/// The inputs of a run as `[column, TOML text]` ([`column_names`]).
 pub fn inputs(assignments: &[Assignment]) -> Vec<(String, String)> {
-    assignments.iter().map(|a| (a.key.clone(), toml_text(&a.value))).collect()
+    let names = column_names(assignments.iter().map(|a| a.key.as_str()));
+    names.into_iter().zip(assignments).map(|(n, a)| (n, toml_text(&a.value))).collect()
 }
 
 /// The fingerprint of a run: its base scenario (as JSON) and all its inputs.
@@ -103,7 +124,14 @@ impl RunRecord {
     /// unreadable record is run again).
     pub fn load(runs: &Path, index: usize) -> Option<RunRecord> {
         let text = std::fs::read(path_of(runs, index)).ok()?;
-        serde_json::from_slice(&text).ok().filter(|r: &RunRecord| r.index == index)
+        let mut record = serde_json::from_slice(&text).ok().filter(|r: &RunRecord| r.index == index)?;
+        // A record written before the draws of a swept key had a name of their
+        // own holds the key twice: named as it is written now.
+        let names = column_names(record.inputs.iter().map(|(k, _)| k.as_str()));
+        for ((k, _), n) in record.inputs.iter_mut().zip(names) {
+            *k = n;
+        }
+        Some(record)
     }
 
     /// Every record in a runs folder, by index.

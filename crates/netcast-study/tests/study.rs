@@ -287,3 +287,104 @@ fn plan_errors_name_the_key() {
     let e = run_optimize(&p, &dir.path().join("y"), &quiet()).unwrap_err().to_string();
     assert!(e.contains("[[variable]]"), "{e}");
 }
+
+/// The header of a CSV file and its rows, as cells.
+fn table(p: PathBuf) -> (Vec<String>, Vec<Vec<String>>) {
+    let text = read(p);
+    let mut lines = text.lines().map(|l| l.split(',').map(String::from).collect::<Vec<_>>());
+    let head = lines.next().unwrap();
+    (head, lines.collect())
+}
+
+fn assert_unique(head: &[String]) {
+    for (i, c) in head.iter().enumerate() {
+        assert!(!head[..i].contains(c), "column `{c}` twice: {head:?}");
+    }
+}
+
+#[test]
+fn a_dispersion_of_a_swept_key_has_a_column_of_its_own() {
+    let dir = tempfile::tempdir().unwrap();
+    // The draws of pilots.speed.0 scatter about each swept value: the parameter's
+    // column is the swept value, `pilots.speed.0 (drawn)` the value flown.
+    let body = "metrics = [\"max_area_m2\"]\n[[parameter]]\nkey = \"pilots.speed.0\"\nvalues = [18.0, 22.0]\n\
+                [monte_carlo]\nsamples = 3\nseed = 4\n[[dispersion]]\nkey = \"pilots.speed.*\"\n\
+                distribution = \"normal\"\nsd = 0.5\n";
+    let p = plan(dir.path(), "swept.toml", body);
+    let whole = dir.path().join("whole");
+    run_sweep(&p, &whole, &quiet()).unwrap();
+    let (head, rows) = table(whole.join("results.csv"));
+    assert_unique(&head);
+    assert_eq!(
+        &head[..7],
+        [
+            "run",
+            "pilots.speed.0",
+            "pilots.speed.0 (drawn)",
+            "pilots.speed.1",
+            "pilots.speed.2",
+            "pilots.speed.3",
+            "status"
+        ]
+    );
+    for (r, row) in rows.iter().enumerate() {
+        let swept: f64 = row[1].parse().unwrap();
+        let drawn: f64 = row[2].parse().unwrap();
+        assert_eq!(swept, if r < 3 { 18.0 } else { 22.0 }, "run {r}: {row:?}");
+        assert!(drawn != swept && (drawn - swept).abs() < 3.0, "run {r}: {row:?}");
+    }
+    // The same draw about each point (common random numbers).
+    let d = |r: usize| rows[r][2].parse::<f64>().unwrap();
+    assert!((d(3) - d(0) - 4.0).abs() < 1e-9);
+    // The record names its inputs as the columns do; the statistics name the point by its swept value.
+    let rec = RunRecord::load(&whole.join("runs"), 4).unwrap();
+    assert_eq!(rec.inputs[0], ("pilots.speed.0".to_string(), "22.0".to_string()));
+    assert_eq!(rec.inputs[1].0, "pilots.speed.0 (drawn)");
+    let (dhead, drows) = table(whole.join("distribution.csv"));
+    assert_unique(&dhead);
+    assert_eq!(&dhead[..3], ["point", "pilots.speed.0", "metric"]);
+    assert_eq!((drows[0][1].as_str(), drows[1][1].as_str()), ("18.0", "22.0"));
+    let hist = read(whole.join("figures/hist_max_area_m2_point1.svg"));
+    assert!(hist.contains("pilots.speed.0 = 22.0"), "the histogram's title names its point");
+    // Shards merge into the same table.
+    let mut shards = Vec::new();
+    for k in 1..=2 {
+        let d = dir.path().join(format!("shard{k}"));
+        run_sweep(&p, &d, &Options { shard: Some(Shard { number: k, count: 2 }), ..quiet() }).unwrap();
+        shards.push(d);
+    }
+    let merged = dir.path().join("merged");
+    merge(&shards, &merged, &quiet()).unwrap();
+    assert_eq!(read(merged.join("results.csv")), read(whole.join("results.csv")));
+    assert_eq!(read(merged.join("distribution.csv")), read(whole.join("distribution.csv")));
+    // A record written with the key twice (before the draw had a name of its own)
+    // is read as written now: the study resumes from it to the same table.
+    let path = whole.join("runs/r000004.json");
+    let text = read(path.clone()).replace("pilots.speed.0 (drawn)", "pilots.speed.0");
+    std::fs::write(&path, text).unwrap();
+    std::fs::remove_file(whole.join("results.csv")).unwrap();
+    let again = run_sweep(&p, &whole, &quiet()).unwrap();
+    assert_eq!(again.ran, 0);
+    assert_eq!(read(whole.join("results.csv")), read(merged.join("results.csv")));
+}
+
+#[test]
+fn a_dispersion_of_a_varied_key_has_a_column_of_its_own() {
+    let dir = tempfile::tempdir().unwrap();
+    let body = "metrics = [\"max_area_m2\"]\n[[variable]]\nkey = \"pilots.speed.0\"\nmin = 18.0\nmax = 22.0\n\
+                [[objective]]\nmetric = \"max_area_m2\"\nsense = \"max\"\n\
+                [optimizer]\npopulation = 4\ngenerations = 1\nseed = 1\n\
+                [monte_carlo]\nsamples = 2\nseed = 3\n[[dispersion]]\nkey = \"pilots.speed.0\"\n\
+                distribution = \"normal\"\nsd = 0.5\n";
+    let p = plan(dir.path(), "opt.toml", body);
+    let out = dir.path().join("opt");
+    run_optimize(&p, &out, &quiet()).unwrap();
+    let (head, rows) = table(out.join("flights.csv"));
+    assert_unique(&head);
+    assert_eq!(&head[..5], ["run", "generation", "pilots.speed.0", "pilots.speed.0 (drawn)", "status"]);
+    assert_eq!(rows[0][2], rows[1][2], "a candidate's value in each of its draws");
+    assert_ne!(rows[0][2], rows[0][3]);
+    for f in ["results.csv", "pareto.csv"] {
+        assert_unique(&table(out.join(f)).0);
+    }
+}
