@@ -220,7 +220,7 @@ def run(s: Optional[Scenario] = None, *, threads: Optional[int] = None, progress
         s: the scenario; None is ``Scenario()`` (anything else than a Scenario
             or None: TypeError).
         threads: worker threads that split a large net's force passes (None: one
-            per core; >= 1). Results are the same bits on any count.
+            per core; else 1 to 1024). Results are the same bits on any count.
         progress: True shows a percentage on sys.stderr; a callable is told the
             fraction done (0 to 1) at every output row, from the flight's thread
             (an exception it raises stops the flight and is raised here).
@@ -306,7 +306,7 @@ def sweep(
     pandas DataFrame when ``as_frame``.
 
     Args:
-        threads: worker threads (None: one per core, else >= 1).
+        threads: worker threads (None: one per core, else 1 to 1024).
         lanes: flights per SIMD vector: "auto", 1, 2, 4 or 8 (not None).
         limit: run at most this many new runs, >= 0 (None: no limit; the same
             call resumes).

@@ -117,8 +117,8 @@ class Ensemble:
 def run(s: Optional[Scenario] = None, *, threads: Optional[int] = None, progress: Progress = False) -> Run:
     """Flies one scenario (default the reference; anything but a Scenario or None
     raises TypeError) with the GIL released; Ctrl-C raises KeyboardInterrupt
-    within a second. ``threads``: workers (None: one per core, else >= 1: out of
-    range, ScenarioError; a bool, TypeError); ``progress``: True for a percentage
+    within a second. ``threads``: workers (None: one per core, else 1 to 1024: out
+    of range, ScenarioError; a bool, TypeError); ``progress``: True for a percentage
     on stderr, or a callable told the fraction done."""
 
 def paper(s: Optional[Scenario] = None, *, threads: Optional[int] = None, progress: Progress = False) -> Dict[str, Run]:

@@ -330,12 +330,14 @@ fn whole_arg(name: &str, what: &str, v: &Bound<'_, PyAny>, lo: u64, hi: u64, all
     }
 }
 
-/// The `threads` argument: None (one per core) or a whole number >= 1.
+/// The `threads` argument: None (one per core) or a whole number from 1 to
+/// [`netcast_study::cli::MAX_THREADS`], as the command line's `--threads`.
 fn threads_arg(threads: Option<&Bound<'_, PyAny>>) -> PyResult<Option<usize>> {
+    const MAX: usize = netcast_study::cli::MAX_THREADS;
     threads
         .map(|t| {
-            let allowed = "allowed a whole number >= 1 (None: one per core)";
-            whole_arg("threads", "a thread count", t, 1, usize::MAX as u64, allowed).map(|n| n as usize)
+            let allowed = format!("allowed a whole number from 1 to {MAX} (None: one per core)");
+            whole_arg("threads", "a thread count", t, 1, MAX as u64, &allowed).map(|n| n as usize)
         })
         .transpose()
 }

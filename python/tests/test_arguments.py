@@ -20,13 +20,13 @@ values = [0.0]
 """
 
 
-@pytest.mark.parametrize("threads", [-1, 0, 2**64, 10**30])
+@pytest.mark.parametrize("threads", [-1, 0, 1025, 65535, 2**64, 10**30])
 def test_threads_out_of_range_is_refused_by_name(threads):
     s = short(0.05)
     for fly in (netcast.run, netcast.paper, lambda s, threads: netcast.ensemble(s, flights=1, threads=threads)):
         with pytest.raises(netcast.ScenarioError) as e:
             fly(s, threads=threads)
-        assert str(e.value) == f"threads = {threads}: allowed a whole number >= 1 (None: one per core)"
+        assert str(e.value) == f"threads = {threads}: allowed a whole number from 1 to 1024 (None: one per core)"
         assert isinstance(e.value, ValueError)
 
 
@@ -79,8 +79,9 @@ def test_study_arguments_out_of_range_are_refused_by_name(tmp_path, study):
         with pytest.raises(netcast.ScenarioError) as e:
             study(plan, tmp_path / "out", limit=limit)
         assert str(e.value) == f"limit = {limit}: allowed a whole number >= 0 (None: no limit)"
-    with pytest.raises(netcast.ScenarioError, match=r"^threads = -1: allowed a whole number >= 1"):
-        study(plan, tmp_path / "out", threads=-1)
+    for threads in (-1, 1025):
+        with pytest.raises(netcast.ScenarioError, match=rf"^threads = {threads}: allowed a whole number from 1 to 1024"):
+            study(plan, tmp_path / "out", threads=threads)
     with pytest.raises(TypeError, match="^limit = True: a bool is not a run count"):
         study(plan, tmp_path / "out", limit=True)
     with pytest.raises(TypeError, match="^lanes = None: allowed"):

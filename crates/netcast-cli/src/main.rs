@@ -31,8 +31,8 @@ struct Cli {
     #[arg(long, short, global = true)]
     quiet: bool,
     /// Worker threads of the pool that runs the cases in parallel and splits the force
-    /// passes of large nets (default: one per core). Results do not depend on it.
-    #[arg(long, global = true, value_name = "N", value_parser = clap::value_parser!(u16).range(1..))]
+    /// passes of large nets, 1 to 1024 (default: one per core). Results do not depend on it.
+    #[arg(long, global = true, value_name = "N", value_parser = clap::value_parser!(u16).range(1..=netcast_study::cli::MAX_THREADS as i64))]
     threads: Option<u16>,
     #[command(subcommand)]
     command: Command,
@@ -384,10 +384,13 @@ fn destination(cli: &Cli) -> Option<PathBuf> {
 
 fn run(cli: Cli) -> Result<(), Error> {
     if let Some(n) = cli.threads {
-        rayon::ThreadPoolBuilder::new()
-            .num_threads(n as usize)
-            .build_global()
-            .expect("the global pool is built once, before any parallel work");
+        // Built once, before any parallel work: it fails only when the system
+        // cannot start that many threads (a memory or process limit).
+        rayon::ThreadPoolBuilder::new().num_threads(n as usize).build_global().map_err(|e| Error::Invalid {
+            origin: format!("--threads {n}"),
+            key: "threads".into(),
+            message: format!("cannot start {n} worker threads: {e}; ask for fewer"),
+        })?;
     }
     // Run the command on a worker of the pool: the force passes of a large net then
     // fork and join inside the pool instead of handing each pass to it from outside.

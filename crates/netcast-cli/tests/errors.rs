@@ -114,6 +114,35 @@ fn output_paths() {
     fails(&["check", d], &["cannot read", d]);
 }
 
+/// `--threads` is bounded (1 to 1024, as netcast-study and the Python module take
+/// it); a count the system cannot start (here under a 400 MB address space: 2 MiB
+/// of stack a thread) is an error naming it, not a panic.
+#[test]
+fn threads_are_bounded_and_a_pool_that_cannot_start_is_an_error() {
+    for n in ["0", "1025", "65535"] {
+        let out = netcast().args(["--threads", n, "scenario"]).output().unwrap();
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(2), "--threads {n}: {err}");
+        assert!(err.contains(&format!("{n} is not in 1..=1024")), "--threads {n}: {err}");
+    }
+    let help = netcast().arg("--help").output().unwrap();
+    assert!(String::from_utf8_lossy(&help.stdout).contains("1 to 1024"));
+    let out = netcast().args(["--threads", "1024", "scenario"]).output().unwrap();
+    assert_eq!(out.status.code(), Some(0), "{}", String::from_utf8_lossy(&out.stderr));
+    if cfg!(target_os = "linux") {
+        let out = std::process::Command::new("sh")
+            .args(["-c", "ulimit -v 400000 && exec \"$0\" \"$@\"", env!("CARGO_BIN_EXE_netcast")])
+            .args(["--threads", "1000", "scenario"])
+            .output()
+            .unwrap();
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(1), "{err}");
+        assert!(!err.contains("panicked"), "a panic: {err}");
+        assert!(err.starts_with("error: --threads 1000: cannot start 1000 worker threads"), "{err}");
+        assert!(err.contains("ask for fewer"), "{err}");
+    }
+}
+
 #[test]
 fn bad_arguments_are_usage_errors() {
     let out = netcast().args(["run", "--threads", "0"]).output().unwrap();

@@ -9,7 +9,7 @@
 //! ```
 //!
 //! `-q`/`--quiet` and `--threads` go before or after the command; `--opt VALUE` or
-//! `--opt=VALUE`; an option given twice, `--threads` outside 1..=65535 and an option
+//! `--opt=VALUE`; an option given twice, `--threads` outside 1..=1024 ([`MAX_THREADS`]) and an option
 //! that a command does not take are refused (exit code 2), as `netcast` refuses them;
 //! `--help` (or `-h`) prints the usage.
 
@@ -26,7 +26,7 @@ pub const USAGE: &str = "usage:
   netcast-study [-q] [--threads N] optimize PLAN.toml --out DIR [--limit N] [--no-figures] [--lanes L]
 options (the same as netcast's; -q and --threads go before or after the command):
   -q, --quiet        print nothing but errors
-  --threads N        runs in parallel, 1 to 65535 (default: every core); results do not depend on it
+  --threads N        runs in parallel, 1 to 1024 (default: every core); results do not depend on it
   --out DIR          output folder; the same command again resumes it
   --shard K/N        sweep only slice K of N; auto or auto/N: from a SLURM or Kubernetes job array
   --limit N          run at most N new runs, then stop (exit code 3; the same command goes on)
@@ -89,8 +89,20 @@ pub fn merge_takes_no(option: &str) -> Error {
     ))
 }
 
-/// The most worker threads, as `netcast --threads` takes them.
-pub const MAX_THREADS: usize = u16::MAX as usize;
+/// The most worker threads, as `netcast --threads`, `netcast-study --threads` and
+/// the Python module's `threads` take them. Idle rayon workers look for work in
+/// every other worker's queue before they sleep, so starting N threads costs about
+/// N squared: on 2 cores, 1024 threads added 14 s to a 0.2 s flight, 4096 more than
+/// a minute, and 65535 had started 2418 threads after 80 s with the machine
+/// starved (and would fail past the kernel's 65530 memory maps, two a thread).
+/// 1024 is above the hardware threads of the nodes a study runs on (a two-socket
+/// node has a few hundred); the results do not depend on the count.
+pub const MAX_THREADS: usize = 1024;
+
+/// Why `--threads N` is refused, as `netcast` and `netcast-study` say it.
+pub fn threads_out_of_range(value: &str) -> String {
+    format!("invalid value '{value}' for '--threads <N>': {value} is not in 1..={MAX_THREADS}")
+}
 
 /// Parses the arguments after the program name into a command.
 pub fn parse(args: &[String]) -> Result<Command> {
@@ -156,11 +168,7 @@ pub fn parse_args(args: &[String]) -> Result<Parsed> {
             _ if name == Some("--threads") => {
                 options.threads = Some(match value.parse::<usize>() {
                     Ok(n) if (1..=MAX_THREADS).contains(&n) => n,
-                    Ok(n) => {
-                        return Err(usage(&format!(
-                            "invalid value '{n}' for '--threads <N>': {n} is not in 1..={MAX_THREADS}"
-                        )))
-                    }
+                    Ok(n) => return Err(usage(&threads_out_of_range(&n.to_string()))),
                     Err(_) => return Err(usage(&format!("invalid value '{value}' for '--threads <N>': not a count"))),
                 })
             }

@@ -261,10 +261,10 @@ pub(crate) fn execute(
         pending.truncate(limit);
     }
     let mut done = done_before + reused;
-    let pool = rayon::ThreadPoolBuilder::new()
-        .num_threads(opts.threads.unwrap_or(0))
-        .build()
-        .map_err(|e| Error::Mismatch(format!("cannot start the worker threads: {e}")))?;
+    let pool = rayon::ThreadPoolBuilder::new().num_threads(opts.threads.unwrap_or(0)).build().map_err(|e| {
+        let n = opts.threads.map_or("the".to_string(), |n| n.to_string());
+        Error::Mismatch(format!("cannot start {n} worker threads (--threads): {e}; ask for fewer"))
+    })?;
     // Flown together between two stores of the finished records: one full batch
     // per thread, so that an interrupted study loses at most one batch a thread.
     let chunk = opts.lanes.width() * pool.current_num_threads().max(1);

@@ -55,8 +55,10 @@ fn refuses_what_netcast_refuses() {
     let p = s(&plan);
     let o = s(&out);
     for (args, want) in [
-        (vec!["--threads", "0", "sweep", p, "--out", o], "0 is not in 1..=65535"),
-        (vec!["sweep", p, "--out", o, "--threads", "99999"], "99999 is not in 1..=65535"),
+        (vec!["--threads", "0", "sweep", p, "--out", o], "0 is not in 1..=1024"),
+        (vec!["sweep", p, "--out", o, "--threads", "1025"], "1025 is not in 1..=1024"),
+        (vec!["sweep", p, "--out", o, "--threads", "65535"], "65535 is not in 1..=1024"),
+        (vec!["sweep", p, "--out", o, "--threads", "99999"], "99999 is not in 1..=1024"),
         (vec!["sweep", p, "--out", o, "--out", o], "'--out' cannot be used multiple times"),
         (vec!["sweep", p, "--out", o, "--shard", "1/2", "--shard", "2/2"], "'--shard' cannot be used multiple times"),
         (vec!["-q", "sweep", p, "--out", o, "--quiet"], "'--quiet' cannot be used multiple times"),
@@ -75,4 +77,31 @@ fn refuses_what_netcast_refuses() {
     let r = study(&["sweep", p, "--out", o]);
     assert_eq!(r.status.code(), Some(1), "{}", err(&r));
     assert!(err(&r).contains("`metrics` is empty"), "{}", err(&r));
+}
+
+/// The bound of `--threads` is the one constant, said in the usage; a count the
+/// system cannot start (here under a 400 MB address space: 2 MiB of stack a
+/// thread) is an error naming it, not a panic.
+#[test]
+fn threads_are_bounded_and_a_pool_that_cannot_start_is_an_error() {
+    assert_eq!(netcast_study::cli::MAX_THREADS, 1024);
+    assert!(netcast_study::cli::USAGE.contains("--threads N        runs in parallel, 1 to 1024 "));
+    let dir = tempfile::tempdir().unwrap();
+    let plan = dir.path().join("plan.toml");
+    std::fs::write(&plan, PLAN).unwrap();
+    let out = dir.path().join("out");
+    let o = study(&["-q", "--threads", "1024", "sweep", s(&plan), "--out", s(&out), "--no-figures"]);
+    assert_eq!(o.status.code(), Some(0), "{}", err(&o));
+    if cfg!(target_os = "linux") {
+        let out = dir.path().join("limited");
+        let r = Command::new("sh")
+            .args(["-c", "ulimit -v 400000 && exec \"$0\" \"$@\"", env!("CARGO_BIN_EXE_netcast-study")])
+            .args(["-q", "--threads", "1000", "sweep", s(&plan), "--out", s(&out)])
+            .output()
+            .unwrap();
+        let e = err(&r);
+        assert_eq!(r.status.code(), Some(1), "{e}");
+        assert!(e.contains("cannot start 1000 worker threads (--threads)") && e.contains("ask for fewer"), "{e}");
+        assert!(!e.contains("panicked"), "{e}");
+    }
 }
