@@ -707,13 +707,17 @@ impl LoadedPlan {
                 )));
             }
         }
-        let mut seen: Vec<&str> = Vec::new();
         for (i, p) in plan.parameter.iter().enumerate() {
-            if seen.contains(&p.key.as_str()) {
-                return Err(err(format!("parameter[{i}].key `{}` is swept twice", p.key)));
-            }
-            seen.push(&p.key);
             check_key(&base, &p.key, &None).map_err(|m| err(format!("parameter[{i}].key: {m}")))?;
+            // Applied in order, the later parameter would replace the earlier's
+            // values (all or some of them: a list and its element, `pilots.speed.*`
+            // and `pilots.speed.1`, `pilots.speed.0` and `pilots.speed.00`).
+            if let Some(j) = plan.parameter[..i].iter().position(|q| set_overlaps(&q.key, &p.key)) {
+                return Err(err(format!(
+                    "parameter[{i}].key `{}` is swept twice (also parameter[{j}], `{}`, sets it): the later                      parameter's values would replace the earlier's in every run; sweep each value once",
+                    p.key, plan.parameter[j].key
+                )));
+            }
             match &p.values {
                 // Every listed value: a number finite, and each one that the key
                 // takes (its range is the run's to check).
@@ -774,7 +778,7 @@ impl LoadedPlan {
                         )))
                     }
                 }
-                if let Some((_, j)) = drawn.iter().find(|(k, _)| *k == key) {
+                if let Some((_, j)) = drawn.iter().find(|(k, _)| keys_overlap(k, &key)) {
                     return Err(err(format!(
                         "dispersion[{i}].key `{}`: `{key}` is drawn twice (also by dispersion[{j}])",
                         d.key
@@ -1164,14 +1168,23 @@ pub fn dispersion_keys(key: &str) -> Vec<String> {
 /// be a whole array: `pilots.speed`) is one that `key` (a swept or varied key,
 /// which may be `pilots.speed.*`) sets too.
 fn set_overlaps(set: &str, key: &str) -> bool {
+    let (set, key) = (canonical(set), canonical(key));
     let within = |a: &str, b: &str| b.strip_prefix(a).is_some_and(|rest| rest.starts_with('.'));
-    keys_overlap(key, set) || within(set, key) || within(key, set)
+    keys_overlap(&key, &set) || within(&set, &key) || within(&key, &set)
 }
 
-/// Whether two dotted keys set the same value (`pilots.speed.*` stands for every pilot).
+/// Whether two dotted keys set the same value (`pilots.speed.*` stands for every
+/// pilot; `pilots.speed.00` is `pilots.speed.0`, as [`Scenario::set`] reads it).
 pub fn keys_overlap(a: &str, b: &str) -> bool {
-    let b = dispersion_keys(b);
-    dispersion_keys(a).iter().any(|k| b.contains(k))
+    let b = dispersion_keys(&canonical(b));
+    dispersion_keys(&canonical(a)).iter().any(|k| b.contains(k))
+}
+
+/// A dotted key with each list index as [`Scenario::set`] reads it (`00` and `+0`
+/// are `0`), so that two spellings of one value compare equal.
+fn canonical(key: &str) -> String {
+    let part = |s: &str| s.parse::<usize>().map_or_else(|_| s.to_string(), |i| i.to_string());
+    key.split('.').map(part).collect::<Vec<_>>().join(".")
 }
 
 /// A method's name in plans.
@@ -1560,6 +1573,35 @@ mod tests {
         assert!(e.contains("[set] `pilots.speed`") && e.contains("variable[0] sets `pilots.speed.*`"), "{e}");
         // Another key in [set] is the base of every run, as before.
         assert!(load("[set]\n\"brake.force\" = 3.0\n[[parameter]]\nkey = \"belts.force\"\nvalues = [1.0]\n").is_ok());
+    }
+
+    #[test]
+    fn a_value_swept_or_drawn_twice_under_two_spellings_is_refused() {
+        let param = |key: &str, v: &str| format!("[[parameter]]\nkey = \"{key}\"\nvalues = [{v}]\n");
+        // One value by two spellings of its index, a list and its element, every
+        // element and one of them: the later parameter's values replaced the earlier's.
+        for (a, b) in [
+            ("pilots.speed.0", "pilots.speed.00"),
+            ("pilots.speed.+1", "pilots.speed.1"),
+            ("pilots.speed", "pilots.speed.0"),
+            ("pilots.speed.*", "pilots.speed.2"),
+            ("pilots.speed.3", "pilots.speed.*"),
+        ] {
+            let va = if a == "pilots.speed" { "[18.0, 18.0, 18.0, 18.0]" } else { "18.0, 22.0" };
+            let e = refused(&format!("{}{}", param(a, va), param(b, "19.0")));
+            assert!(
+                e.contains(&format!("parameter[1].key `{b}` is swept twice (also parameter[0], `{a}`")),
+                "{a} then {b}: {e}"
+            );
+        }
+        assert!(load(&format!("{}{}", param("pilots.speed.0", "18.0"), param("pilots.speed.1", "19.0"))).is_ok());
+        let draw = |key: &str| format!("[[dispersion]]\nkey = \"{key}\"\ndistribution = \"normal\"\nsd = 0.1\n");
+        let e = refused(&format!("[monte_carlo]\nsamples = 2\n{}{}", draw("pilots.speed.1"), draw("pilots.speed.01")));
+        assert!(e.contains("dispersion[1].key `pilots.speed.01`") && e.contains("drawn twice"), "{e}");
+        let e = load(&format!("[set]\n\"pilots.speed.00\" = 19.0\n{}", param("pilots.speed.0", "18.0")))
+            .expect_err("refused")
+            .to_string();
+        assert!(e.contains("[set] `pilots.speed.00`") && e.contains("parameter[0] sets `pilots.speed.0`"), "{e}");
     }
 
     #[test]
