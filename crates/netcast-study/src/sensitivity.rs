@@ -16,8 +16,10 @@
 //!
 //! The 95 % intervals are bootstrap percentiles: the n groups (A_j, AB_j, B_j)
 //! are drawn with replacement [`RESAMPLES`] times, with netcast's one generator
-//! seeded by the plan's `sample.seed`. A group with a failed run is left out whole,
-//! which keeps the estimator unbiased over the groups that remain.
+//! seeded by the plan's `sample.seed`; a resample whose outputs are all equal has
+//! no variance and gives no estimate, and is left out of the percentiles. A group
+//! with a failed run is left out whole, which keeps the estimator unbiased over the
+//! groups that remain.
 //!
 //! In a Monte Carlo plan f at a point is the mean of the metric over the point's
 //! draws (the sensitivity of the mean).
@@ -119,7 +121,13 @@ pub fn sobol_indices(f: &[f64], d: usize, seed: u64) -> (Vec<Indices>, usize) {
             boot[i].1.push(t);
         }
     }
+    // A resample of groups whose outputs are all equal has no variance, hence no
+    // estimate (0 / 0): the interval is over the resamples that have one.
     let ci = |v: &mut Vec<f64>| {
+        v.retain(|x| x.is_finite());
+        if v.is_empty() {
+            return [f64::NAN; 2];
+        }
         v.sort_by(f64::total_cmp);
         [crate::runner::quantile(v, 0.025), crate::runner::quantile(v, 0.975)]
     };
@@ -129,4 +137,25 @@ pub fn sobol_indices(f: &[f64], d: usize, seed: u64) -> (Vec<Indices>, usize) {
         .map(|((first, total), (bs, bt))| Indices { first, first_ci: ci(bs), total, total_ci: ci(bt) })
         .collect();
     (out, groups.len())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// With few groups some resamples repeat one group whose outputs are all equal:
+    /// they have no variance, and the intervals are over the others (they held NaN).
+    #[test]
+    fn a_resample_without_variance_leaves_no_nan_in_the_intervals() {
+        // d = 1: A, AB, B a group; group 0 is flat, group 1 varies.
+        let f = [1.0, 1.0, 1.0, 0.0, 2.0, 3.0];
+        let (ix, groups) = sobol_indices(&f, 1, 7);
+        assert_eq!(groups, 2);
+        let i = ix[0];
+        assert!(i.first.is_finite() && i.total.is_finite(), "{i:?}");
+        for v in i.first_ci.iter().chain(&i.total_ci) {
+            assert!(v.is_finite(), "{i:?}");
+        }
+        assert!(i.first_ci[0] <= i.first_ci[1] && i.total_ci[0] <= i.total_ci[1], "{i:?}");
+    }
 }
