@@ -980,6 +980,12 @@ impl LoadedPlan {
                 if n.saturating_mul(per_point).saturating_mul(samples).saturating_mul(p.case.len().max(1)) > MAX_RUNS {
                     return Err(err(format!("sample.count = {n}: too many runs (at most {MAX_RUNS})")));
                 }
+                if method == Method::Saltelli && n < 2 {
+                    return Err(err(format!(
+                        "sample.count = {n}: a saltelli sample needs at least 2 base points (the indices are \
+                         ratios to the variance of the outputs at the base points, which one point does not have)"
+                    )));
+                }
                 if method == Method::Saltelli && !p.case.is_empty() {
                     return Err(err(
                         "[sample]: a saltelli sample takes no [[case]] (its runs are its own design)".into()
@@ -1573,6 +1579,19 @@ mod tests {
         assert!(e.contains("[set] `pilots.speed`") && e.contains("variable[0] sets `pilots.speed.*`"), "{e}");
         // Another key in [set] is the base of every run, as before.
         assert!(load("[set]\n\"brake.force\" = 3.0\n[[parameter]]\nkey = \"belts.force\"\nvalues = [1.0]\n").is_ok());
+    }
+
+    #[test]
+    fn a_saltelli_sample_of_one_base_point_is_refused() {
+        let plan = |n: usize| {
+            format!(
+                "[sample]\nmethod = \"saltelli\"\ncount = {n}\n[[parameter]]\nkey = \"belts.force\"\nmin = 1.0\n\
+                 max = 2.0\n"
+            )
+        };
+        let e = load(&plan(1)).unwrap().sweep_runs().expect_err("refused").to_string();
+        assert!(e.contains("sample.count = 1: a saltelli sample needs at least 2 base points"), "{e}");
+        assert_eq!(load(&plan(2)).unwrap().sweep_runs().unwrap().runs.len(), 2 * 3);
     }
 
     #[test]
