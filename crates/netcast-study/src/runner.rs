@@ -116,6 +116,14 @@ pub struct StudyInfo {
     pub saltelli: Option<u64>,
 }
 
+impl StudyInfo {
+    /// Whether the study draws (a `[monte_carlo]` plan, one sample a point too):
+    /// its draws have columns.
+    pub fn draws(&self) -> bool {
+        self.samples > 1 || !self.dispersion_columns.is_empty()
+    }
+}
+
 /// What a sweep did.
 #[derive(Clone, Debug)]
 pub struct SweepOutcome {
@@ -427,7 +435,7 @@ fn assemble(out: &Path, info: &StudyInfo, opts: &Options) -> Result<(Vec<RunReco
     let results = write_results(&out.join("results.csv"), info, &done)?;
     let whole = info.shard.is_none() && done.len() == info.total_runs;
     if whole {
-        if info.samples > 1 {
+        if info.draws() {
             write_distribution(&out.join("distribution.csv"), info, &done)?;
         }
         let sensitivity = match info.saltelli {
@@ -653,7 +661,7 @@ fn sweep_figures(dir: &Path, info: &StudyInfo, records: &[RunRecord]) -> Result<
             figures::heatmap(dir, &format!("heatmap_{}", figures::stem(m)), &what, (xk, xs), (yk, ys), &values)?;
         }
     }
-    if info.samples > 1 && info.points <= 6 {
+    if info.draws() && info.points <= 6 {
         for point in 0..info.points {
             for m in &info.metrics {
                 let mut v: Vec<f64> = records

@@ -388,3 +388,34 @@ fn a_dispersion_of_a_varied_key_has_a_column_of_its_own() {
         assert_unique(&table(out.join(f)).0);
     }
 }
+
+#[test]
+fn a_monte_carlo_plan_of_one_sample_has_its_distribution_and_histograms() {
+    let dir = tempfile::tempdir().unwrap();
+    let body = "metrics = [\"max_area_m2\"]\n[[parameter]]\nkey = \"belts.force\"\nvalues = [4.0, 8.0]\n\
+                [monte_carlo]\nsamples = 1\nseed = 2\n[[dispersion]]\nkey = \"pilots.speed.2\"\n\
+                distribution = \"normal\"\nsd = 0.5\n";
+    let p = plan(dir.path(), "one.toml", body);
+    let out = dir.path().join("one");
+    run_sweep(&p, &out, &quiet()).unwrap();
+    let (head, rows) = table(out.join("distribution.csv"));
+    assert_eq!(&head[..6], ["point", "belts.force", "metric", "runs", "ok", "mean"]);
+    assert_eq!(rows.len(), 2);
+    let (rh, rr) = table(out.join("results.csv"));
+    let area = rh.iter().position(|c| c == "max_area_m2").unwrap();
+    for (point, row) in rows.iter().enumerate() {
+        assert_eq!(&row[3..5], ["1", "1"], "{row:?}");
+        assert_eq!(row[5], rr[point][area], "the mean of one draw is the draw");
+    }
+    assert!(out.join("figures/hist_max_area_m2_point1.svg").exists());
+    // A plan without [monte_carlo] has none.
+    let q = plan(
+        dir.path(),
+        "grid.toml",
+        "metrics = [\"max_area_m2\"]\n[[parameter]]\nkey = \"belts.force\"\nvalues = [4.0]\n",
+    );
+    let grid = dir.path().join("grid");
+    run_sweep(&q, &grid, &quiet()).unwrap();
+    assert!(!grid.join("distribution.csv").exists());
+    assert!(!grid.join("figures/hist_max_area_m2.svg").exists());
+}
