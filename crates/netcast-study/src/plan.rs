@@ -841,6 +841,14 @@ impl LoadedPlan {
                 }
                 _ => {}
             }
+            // An objective is a column of pareto.csv and a best_<column>.toml.
+            let column = o.column(mc);
+            if let Some(j) = plan.objective[..i].iter().position(|p| p.column(mc) == column) {
+                return Err(err(format!(
+                    "{what}: objective[{j}] ranks by `{column}` too, and each objective has a column of its own in \
+                     pareto.csv and a best_<column>.toml: give each objective another metric or statistic"
+                )));
+            }
         }
         for (i, c) in plan.constraint.iter().enumerate() {
             if c.min.is_none() && c.max.is_none() {
@@ -1579,6 +1587,21 @@ mod tests {
         assert!(e.contains("[set] `pilots.speed`") && e.contains("variable[0] sets `pilots.speed.*`"), "{e}");
         // Another key in [set] is the base of every run, as before.
         assert!(load("[set]\n\"brake.force\" = 3.0\n[[parameter]]\nkey = \"belts.force\"\nvalues = [1.0]\n").is_ok());
+    }
+
+    #[test]
+    fn two_objectives_of_one_column_are_refused() {
+        let opt = "[[variable]]\nkey = \"belts.force\"\nmin = 1.0\nmax = 2.0\n\
+                   [[objective]]\nmetric = \"max_area_m2\"\nsense = \"max\"\n";
+        let e = refused(&format!("{opt}[[objective]]\nmetric = \"max_area_m2\"\nsense = \"target\"\nvalue = 6.0\n"));
+        assert!(e.contains("objective[1] (`max_area_m2`): objective[0] ranks by `max_area_m2` too"), "{e}");
+        // With [monte_carlo], another statistic of the metric is another column.
+        let mc = "[monte_carlo]\nsamples = 2\n";
+        let p05 = "[[objective]]\nmetric = \"max_area_m2\"\nsense = \"max\"\nstatistic = \"p05\"\n";
+        assert!(load(&format!("[set]\nduration = 0.3\n{mc}{opt}{p05}")).is_ok());
+        let mean = "[[objective]]\nmetric = \"max_area_m2\"\nsense = \"min\"\nstatistic = \"mean\"\n";
+        let e = refused(&format!("{mc}{opt}{mean}"));
+        assert!(e.contains("objective[0] ranks by `max_area_m2.mean` too"), "{e}");
     }
 
     #[test]
