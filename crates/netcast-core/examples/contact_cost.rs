@@ -38,7 +38,7 @@ fn main() {
     let shown = |row: u32| whole || [5, 12, 25, 36].contains(&row);
     let mut set = ContactSet::default();
     let (mut step_sum, mut pass_sum, mut largest) = (0.0, 0.0, 0.0f64);
-    let mut steps_taken = 0u64;
+    let (mut steps_taken, mut steps_counted) = (0u64, 0u64);
     for row in 1..=49u32 {
         let end = f64::from(row) * 0.1;
         let (mut step, mut pass, mut count) = (0.0, 0.0, 0u64);
@@ -50,7 +50,13 @@ fn main() {
             if steps_taken.is_multiple_of(interval) {
                 let (model, st) = (sim.model(), sim.state());
                 let t = model.target.as_ref().unwrap();
-                let pose = TargetPose { shape: &t.shape, mass: &t.mass, fixed: t.fixed, body: &st.target[0].trial };
+                let pose = TargetPose {
+                    shape: &t.shape,
+                    mass: &t.mass,
+                    fixed: t.fixed,
+                    body: &st.target[0].trial,
+                    travel: st.target[0].travel,
+                };
                 pose.contacts(
                     &t.law,
                     &t.segments,
@@ -70,6 +76,7 @@ fn main() {
             continue; // the first row holds the start-up
         }
         (step_sum, pass_sum, largest) = (step_sum + step, pass_sum + pass, largest.max(pass / step));
+        steps_counted += count;
         if shown(row) {
             println!(
                 "{:6.2}  {:8}  {:7.2}  {:17.2}  {:12.1} %",
@@ -83,9 +90,11 @@ fn main() {
     }
     if whole {
         println!(
-            "whole flight: {:.1} % of the step time, at the most {:.1} %",
+            "whole flight: {:.1} % of the step time, at the most {:.1} % (a step {:.3} us, a pass {:.3} us)",
             100.0 * pass_sum / step_sum,
-            100.0 * largest
+            100.0 * largest,
+            step_sum / steps_counted as f64 * 1e6,
+            pass_sum / steps_counted as f64 * 1e6
         );
     }
 }

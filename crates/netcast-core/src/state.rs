@@ -51,6 +51,12 @@ pub struct TargetState {
     /// Work on the body over the last step by the contact's damping, its friction
     /// and the environment, J (exact shares of its kicks, [`RigidBody::kick`]).
     pub work: [f64; 3],
+    /// A bound on the path any node has drifted relative to the body's centre since
+    /// the start, m: the sum over the steps of the step's bound (the nodes' largest
+    /// speed and the body's, with the drift's rounding). The contact's broad phase
+    /// ([`crate::forces::contact::TargetPose::contacts`]) skips its check of every
+    /// node while the travel since that check leaves its list valid.
+    pub travel: f64,
 }
 
 /// The closing mechanism's state in one lane.
@@ -94,7 +100,7 @@ impl<R: Real> State<R> {
             belt_max_elongation: vec![R::splat(0.0); model.belts.len()],
             payout: vec![Payout::default(); R::LANES],
             target: model.target.as_ref().map_or_else(Vec::new, |t| {
-                vec![TargetState { body: t.initial, trial: t.initial, work: [0.0; 3] }; R::LANES]
+                vec![TargetState { body: t.initial, trial: t.initial, work: [0.0; 3], travel: 0.0 }; R::LANES]
             }),
             closing: model
                 .closing

@@ -557,3 +557,40 @@ fn contact_every_m_steps_is_second_order_in_m_dt() {
         }
     }
 }
+
+/// Bound: the target's `travel` (the sum of each step's bound on the nodes' drift
+/// relative to the body's centre, on which the contact's broad phase skips its
+/// check of every node) is at least every node's own drift relative to the centre
+/// over every step of the tumbling box's capture, as flown: 0.1 s around the first
+/// contacts and 0.1 s in the cinch, some 24,000 steps. It fails if the body's
+/// speed is left out of the bound (a node then drifts 2.2345e-4 m against a
+/// travel of 2.2133e-4 m at 3.3 s).
+#[test]
+fn the_travel_bounds_every_node_s_drift_relative_to_the_target() {
+    let mut s = scenario_file("capture-tumbling-box.toml");
+    s.duration = 3.4;
+    let mut sim = Simulation::new(&s).unwrap();
+    let offsets = |sim: &Simulation| {
+        let st = sim.state();
+        let c = st.target[0].body.position;
+        st.position.iter().map(|&x| x - c).collect::<Vec<_>>()
+    };
+    let (mut steps, mut tightest) = (0, f64::INFINITY);
+    while !sim.is_finished() {
+        let t = sim.state().time;
+        let measured = (0.85..0.95).contains(&t) || (3.3..3.4).contains(&t);
+        let (before, travel0) = (offsets(&sim), sim.state().target[0].travel);
+        sim.step().unwrap();
+        if !measured {
+            continue;
+        }
+        let travel = sim.state().target[0].travel - travel0;
+        let drift = offsets(&sim).iter().zip(&before).map(|(a, b)| (*a - *b).length()).fold(0.0, f64::max);
+        assert!(drift <= travel, "t = {t}: a node drifted {drift} m against a travel of {travel} m");
+        (steps, tightest) = (steps + 1, tightest.min(travel / drift));
+    }
+    assert!(steps > 20_000, "{steps} steps measured");
+    // The bound is that of the fastest node (with the rounding's allowance, some
+    // 1e-14 m a step): some step's travel is within 1e-6 of its largest drift.
+    assert!(tightest < 1.0 + 1e-6, "the travel was at least {tightest} times the drift");
+}

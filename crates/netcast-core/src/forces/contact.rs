@@ -369,6 +369,16 @@ impl PartialEq for ContactSet {
 /// 1.54 us in `examples/contact_cost`, which leaves out the rebuilds they add).
 const BROAD_MARGIN: f64 = 0.1;
 
+/// How far, as a fraction of the broad phase's margin (`BROAD_MARGIN r`), the
+/// nodes may have drifted by their [`TargetPose::travel`] since the last check of
+/// every node before a pass checks them all again: the bound it gives the
+/// clearances is looser than that check's by at most this.
+const TRAVEL_UNCHECKED: f64 = 1.0 / 32.0;
+
+/// The most passes between two checks of every node, whatever the travel (which
+/// bounds the rounding of the positions the passes between take on trust).
+const PASSES_UNCHECKED: u32 = 1024;
+
 /// How much farther than its rounding (some 1e-15 m at a net's sizes) a segment
 /// must be from the target, m, to be left out of the passes while it cannot
 /// have reached it (the clearances of [`Candidates`]).
@@ -393,7 +403,9 @@ const CLEARANCE_TOLERANCE: f64 = 1e-9;
 /// with `phi_j` less [`CLEARANCE_TOLERANCE`]: the pass's result is exactly that
 /// of testing it. Before its ends are read, `|o - o_j| <= F + F_j` bounds that
 /// motion, `F` the farthest any node has moved relative to the centre since the
-/// list was built (the list's own check finds it) and `F_j` that farthest at the
+/// list was built (the list's own check finds it, or between two checks bounds it
+/// by that at the last check and the nodes' [`TargetPose::travel`] since, which
+/// is at least as large) and `F_j` that farthest at the
 /// test (`Clearance::moved`): within the budget, the candidate is skipped so
 /// (by one scan of two arrays, `Clearance::wake`).
 #[derive(Clone, Debug, Default)]
@@ -420,6 +432,15 @@ struct Candidates {
     reach: Vec<f64>,
     /// The target's orientation at the last pass.
     orientation: DQuat,
+    /// The farthest any node had moved relative to the centre since the list was
+    /// built, at the last check of every node, m.
+    checked: f64,
+    /// [`TargetPose::travel`] at that check (infinite: none).
+    checked_travel: f64,
+    /// The passes since that check.
+    unchecked: u32,
+    /// How many times every node was checked (for the tests).
+    checks: u64,
     /// The bound on the body's turning since the list was built (the sum of
     /// `2 min(|q - q'|, |q + q'|)` over the passes).
     turned: f64,
@@ -549,6 +570,11 @@ pub struct TargetPose<'a> {
     pub fixed: bool,
     /// The body's state: its pose and the velocities the forces use.
     pub body: &'a RigidBody,
+    /// A bound on the path any node has drifted relative to the centre since the
+    /// flight's start, m, never decreasing from one pass into a set to the next
+    /// ([`crate::state::TargetState::travel`]); `f64::INFINITY` where none is
+    /// known, and then every pass checks every node.
+    pub travel: f64,
 }
 
 /// The deepest point of the segment `pa + s d`, `s` in [0, 1], in a box of half
@@ -948,16 +974,34 @@ impl TargetPose<'_> {
         let margin = BROAD_MARGIN * r;
         let shift = b.position - list.centre;
         let limit = 0.25 * margin * margin;
-        // The farthest any node has moved relative to the centre since the list was
-        // built (squared; every node, without a branch: NaN counts as too far).
-        let farthest = farthest_squared(segment_nodes, &list.nodes, &position, shift);
-        let valid = list.radius == r
+        let fits = list.radius == r
             && list.shape == Some(*self.shape)
             && list.count == segments.len()
-            && list.nodes.len() == segment_nodes.len()
-            && farthest <= limit;
+            && list.nodes.len() == segment_nodes.len();
+        // The farthest any node has moved relative to the centre since the list was
+        // built: bounded by that at the last check of every node and the travel
+        // since, while that bound keeps the list valid and the travel is within
+        // `TRAVEL_UNCHECKED` of the margin, for at most `PASSES_UNCHECKED` passes;
+        // else found by a check of every node (squared; without a branch: NaN
+        // counts as too far).
+        let since = self.travel - list.checked_travel; // NaN when either is infinite
+        let bound = list.checked + since;
+        let trusted = fits
+            && since >= 0.0
+            && since <= TRAVEL_UNCHECKED * margin
+            && bound <= 0.5 * margin
+            && list.unchecked < PASSES_UNCHECKED;
+        let (valid, farthest) = if trusted {
+            list.unchecked += 1;
+            (true, bound)
+        } else {
+            let farthest = farthest_squared(segment_nodes, &list.nodes, &position, shift);
+            (list.checked, list.checked_travel, list.unchecked) = (farthest.sqrt(), self.travel, 0);
+            list.checks += 1;
+            (fits && farthest <= limit, farthest.sqrt())
+        };
         // Since the list was built, now (nothing, when it is built again below).
-        let farthest = if valid { farthest.sqrt() } else { 0.0 };
+        let farthest = if valid { farthest } else { 0.0 };
         if !valid {
             let far = (r + margin) * (r + margin);
             list.segments.clear();
@@ -978,6 +1022,7 @@ impl TargetPose<'_> {
             list.reach.clear();
             list.reach.resize(list.segments.len(), 0.0);
             (list.orientation, list.turned) = (b.orientation, 0.0);
+            (list.checked, list.checked_travel, list.unchecked) = (0.0, self.travel, 0);
             (list.centre, list.radius, list.count) = (b.position, r, segments.len());
             list.shape = Some(*self.shape);
         }
@@ -1357,6 +1402,9 @@ mod tests {
             let mut kept = ContactSet::default();
             let (mut contacts, mut tests, mut skipped) = (0, 0, 0);
             let dt = 1e-3;
+            // The nodes' travel relative to the centre: the sum over the passes of
+            // the largest offset's change (what the flight's speed bound bounds).
+            let (mut travel, mut last): (f64, Option<Vec<DVec3>>) = (0.0, None);
             for step in 0..3000 {
                 let t = step as f64 * dt;
                 let body = RigidBody {
@@ -1373,7 +1421,13 @@ mod tests {
                 };
                 let position: Vec<DVec3> = (0..n * n).map(|k| at(k, t)).collect();
                 let velocity: Vec<DVec3> = (0..n * n).map(|k| (at(k, t + 1e-6) - position[k]) * 1e6).collect();
-                let pose = TargetPose { shape: &shape, mass: &mass, fixed: false, body: &body };
+                let offsets: Vec<DVec3> = position.iter().map(|&x| x - body.position).collect();
+                if let Some(last) = &last {
+                    let moved = offsets.iter().zip(last).map(|(o, l)| (*o - *l).length()).fold(0.0, f64::max);
+                    travel += moved * (1.0 + 1e-12) + 1e-14;
+                }
+                last = Some(offsets);
+                let pose = TargetPose { shape: &shape, mass: &mass, fixed: false, body: &body, travel };
                 let before = kept.candidates.clearance.iter().filter(|w| w.clear > 0.0).count();
                 let mut fresh = ContactSet::default();
                 for set in [&mut kept, &mut fresh] {
@@ -1392,6 +1446,11 @@ mod tests {
                 skipped += before;
             }
             assert!(contacts > 100_000, "{shape:?} spin {spin}: {contacts} contacts");
+            // The travel spares a third of the passes the check of every node at
+            // the least (the net turning at 2.6 rad/s moves its nodes up to 5 mm
+            // a pass, against the 4.4 mm of travel a check allows).
+            let checks = kept.candidates.checks;
+            assert!(3 * checks < 2 * 3000, "{shape:?} spin {spin}: every node checked in {checks} of 3000 passes");
             assert!(3 * skipped > tests, "{shape:?} spin {spin}: {skipped} of {tests} candidates with a clearance");
         }
     }
@@ -1411,7 +1470,7 @@ mod tests {
             orientation: DQuat::IDENTITY,
             momentum_body: DVec3::ZERO,
         };
-        let pose = TargetPose { shape: &shape, mass: &mass, fixed: false, body: &body };
+        let pose = TargetPose { shape: &shape, mass: &mass, fixed: false, body: &body, travel: f64::INFINITY };
         // 1.5 m from the centre: outside the bounding radius sqrt(2) m, inside the
         // list's 1.1 sqrt(2) = 1.556 m.
         let x = [DVec3::new(1.5, -0.1, 0.0), DVec3::new(1.5, 0.1, 0.0)];
@@ -1436,7 +1495,7 @@ mod tests {
         let mut set = ContactSet::default();
         for (h, touching) in [(DVec3::new(0.8, 1.0, 0.6), 0), (DVec3::new(1.0, 0.8, 0.6), 1)] {
             let shape = Shape::Box { half_extents: h };
-            let pose = TargetPose { shape: &shape, mass: &mass, fixed: true, body: &body };
+            let pose = TargetPose { shape: &shape, mass: &mass, fixed: true, body: &body, travel: f64::INFINITY };
             pose.contacts(&law, &[(0, 1)], &[0, 1], &[], |i| position[i], |_| DVec3::ZERO, |_| 1.0, &mut set);
             assert_eq!(set.points.len(), touching, "{h}");
         }
@@ -1548,7 +1607,7 @@ mod tests {
         let shape = Shape::Box { half_extents: DVec3::ONE };
         let mass = MassProperties { mass: 1.0, inertia: DVec3::ONE };
         let body = body_at_rest();
-        let t = TargetPose { shape: &shape, mass: &mass, fixed: true, body: &body };
+        let t = TargetPose { shape: &shape, mass: &mass, fixed: true, body: &body, travel: f64::INFINITY };
         // A segment bent over the top face at z = 0.9, from x = -3 to x = 5.
         let (s, phi, n) = t.deepest(DVec3::new(-3.0, 0.0, 0.9), DVec3::new(5.0, 0.0, 0.9));
         assert!((phi + 0.1).abs() < 1e-9, "{phi}");
@@ -1720,7 +1779,7 @@ mod tests {
             let q = DQuat::from_scaled_axis(u() * 3.0).normalize();
             let shape = Shape::Box { half_extents: h };
             let body = RigidBody { position: u(), velocity: DVec3::ZERO, orientation: q, momentum_body: DVec3::ZERO };
-            let pose = TargetPose { shape: &shape, mass: &mass, fixed: false, body: &body };
+            let pose = TargetPose { shape: &shape, mass: &mass, fixed: false, body: &body, travel: f64::INFINITY };
             let to_body = q.inverse();
             let chunk: Vec<(u32, u32, u32, DVec3, DVec3)> = (0..4)
                 .map(|k| {

@@ -206,8 +206,11 @@ fn add_links<R: Real>(
 /// several) and returns the largest tension per class over them: the first half of
 /// the force pass, for [`ForceModel::evaluate`] and the steppers that fuse their
 /// node updates into it.
-pub(crate) fn links_of_blocks<R: Real, T: Send>(tasks: Vec<T>, block: impl Fn(T) -> [R; 5] + Sync + Send) -> [R; 5] {
-    let zero = [R::splat(0.0); 5];
+pub(crate) fn links_of_blocks<R: Real, T: Send, const N: usize>(
+    tasks: Vec<T>,
+    block: impl Fn(T) -> [R; N] + Sync + Send,
+) -> [R; N] {
+    let zero = [R::splat(0.0); N];
     if tasks.len() > 1 {
         tasks.into_par_iter().map(block).reduce(|| zero, max_tensions)
     } else {
@@ -216,7 +219,7 @@ pub(crate) fn links_of_blocks<R: Real, T: Send>(tasks: Vec<T>, block: impl Fn(T)
 }
 
 /// The larger of two per-class tension maxima, class by class.
-fn max_tensions<R: Real>(a: [R; 5], b: [R; 5]) -> [R; 5] {
+fn max_tensions<R: Real, const N: usize>(a: [R; N], b: [R; N]) -> [R; N] {
     std::array::from_fn(|c| a[c].max(b[c]))
 }
 
@@ -403,6 +406,7 @@ impl<R: Real> ForceModel<'_, R> {
                     mass: &t.mass,
                     fixed: t.fixed,
                     body: &state.target[k].trial,
+                    travel: state.target[k].travel,
                 };
                 pose.contacts(
                     &t.law,

@@ -106,14 +106,18 @@ impl<R: Real> VelocityVerlet<R> {
         let extent = if forces.environment.is_inert() { model.active_extent(released) } else { (n, model.links.len()) };
         let short = extent != (n, model.links.len());
         let impulse = impulse_prediction(forces, state, dt, evaluation);
+        // With a target, the nodes' largest squared speed as well (the last of the
+        // six maxima a block returns).
+        let speed = model.target.is_some();
         #[allow(clippy::type_complexity)]
         let block = |(n0, links, kick, d, t): (usize, (u32, u32), Kick<'_, R>, &mut [R::V3], &mut [R])| {
-            first_kick::<R>(kick.x, kick.v0, kick.v, kick.p, kick.f, d, kick.im, half, dt_r);
+            let s2 = first_kick::<R>(kick.x, kick.v0, kick.v, kick.p, kick.f, d, kick.im, half, dt_r, speed);
             let nodes = n0..n0 + kick.p.len();
             for &(i, dp) in impulse.iter().filter(|(i, _)| nodes.contains(i)) {
                 kick.p[i - n0] += dp;
             }
-            forces.block_links(n0, links, kick.x, kick.p, kick.f, d, t)
+            let m = forces.block_links(n0, links, kick.x, kick.p, kick.f, d, t);
+            [m[0], m[1], m[2], m[3], m[4], s2]
         };
         let sched = &model.schedule;
         let max = if sched.is_parallel() && !short {
@@ -149,6 +153,8 @@ impl<R: Real> VelocityVerlet<R> {
             };
             block((0, (0, nl as u32), kick, &mut evaluation.damping_force[..nn], &mut evaluation.tension[..nl]))
         };
+        let (max, speed2) = ([max[0], max[1], max[2], max[3], max[4]], max[5]);
+        target_travel(forces, state, dt, speed2);
         let t = state.time + dt;
         forces.finish(state, t, &state.position, &self.predicted, evaluation, max);
         // The last kick over the same node blocks, so that each thread finds its
@@ -198,7 +204,10 @@ struct Kick<'a, R: Real> {
 /// The first kick, the drift and the prediction of velocity Verlet over some nodes:
 /// `v = v0 + a dt/2`, `x += v dt`, `p = v + a dt/2` with `a = F m^-1`; the force
 /// `f` and the damping force `d` are zeroed as they are read, for the links that
-/// follow ([`ForceModel::block_links`]).
+/// follow ([`ForceModel::block_links`]). With `speed`, also the largest `|v|^2`
+/// over the nodes (m^2/s^2, infinite where one is not finite), from which the
+/// target's contact bounds how far the nodes drift ([`crate::state::TargetState::travel`]);
+/// else 0.
 #[allow(clippy::too_many_arguments)]
 #[multiversion::multiversion(targets("x86_64+avx2"))]
 fn first_kick<R: Real>(
@@ -211,9 +220,13 @@ fn first_kick<R: Real>(
     im: &[R],
     half: R,
     dt: R,
-) {
+    speed: bool,
+) -> R {
     let n = x.len();
     let (v0, v, p, f, d, im) = (&v0[..n], &mut v[..n], &mut p[..n], &mut f[..n], &mut d[..n], &im[..n]);
+    // The largest square, and a sum that is not finite where a square is not.
+    let zero = R::splat(0.0);
+    let (mut largest, mut sum) = (zero, zero);
     for i in 0..n {
         let a = f[i] * im[i];
         f[i] = R::V3::ZERO;
@@ -221,7 +234,16 @@ fn first_kick<R: Real>(
         v[i] = v0[i] + a * half;
         x[i] += v[i] * dt;
         p[i] = v[i] + a * half;
+        if speed {
+            let s2 = v[i].length_squared();
+            largest = largest.max(s2);
+            sum += s2;
+        }
     }
+    if !speed {
+        return zero;
+    }
+    R::select(sum.is_finite(), largest, R::splat(f64::INFINITY))
 }
 
 /// The last kick of velocity Verlet over some nodes: `v += F (m^-1 dt/2)`.
@@ -310,6 +332,27 @@ fn target_first_kick<R: Real>(forces: &ForceModel<'_, R>, state: &mut State<R>, 
     }
 }
 
+/// The bound on the drift of the nodes relative to the target's centre over the
+/// step, added to each lane's [`crate::state::TargetState::travel`]: with `speed2`
+/// the nodes' largest squared half-step speed and `V` the body's, no node has
+/// drifted more than `dt (sqrt(speed2) + |V|)` relative to the centre; the
+/// rounding of the drifts and of the offsets from the centre adds some units in
+/// the last place of `|c| + 4 r` (for the nodes within `4 r` of the centre, which
+/// are those whose clearances the contact keeps: [`crate::forces::contact`]; a
+/// farther node's rounding is far inside its clearance and the list's margin).
+fn target_travel<R: Real>(forces: &ForceModel<'_, R>, state: &mut State<R>, dt: f64, speed2: R) {
+    let Some(t) = forces.model.target.as_ref() else { return };
+    let r = t.shape.bounding_radius();
+    for (k, ts) in state.target.iter_mut().enumerate() {
+        let body = if t.fixed { 0.0 } else { ts.body.velocity.length() };
+        // The rounding of a node's drift, of the centre's and of the two offsets
+        // is some 3.5 eps (|c| + 6 r) a step for a node within 4 r of the centre.
+        let reach = ts.body.position.length() + 4.0 * r;
+        let drift = dt * (speed2.lane(k).sqrt() + body);
+        ts.travel += drift * (1.0 + 1e-12) + 8.0 * f64::EPSILON * reach;
+    }
+}
+
 /// The target's last kick with the forces at the end of the step; its work shares
 /// add to those of the first kick.
 fn target_last_kick<R: Real>(forces: &ForceModel<'_, R>, state: &mut State<R>, dt: f64, e: &Evaluation<R>) {
@@ -320,5 +363,65 @@ fn target_last_kick<R: Real>(forces: &ForceModel<'_, R>, state: &mut State<R>, d
             *a += b;
         }
         ts.trial = ts.body;
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::lane::F64x;
+    use glam::DVec3;
+
+    /// The first kick's largest squared half-step speed is that of the fastest
+    /// node, in each lane apart, and infinite in a lane where a speed is NaN; the
+    /// kick itself is the same with it or without it.
+    #[test]
+    fn the_first_kick_finds_the_largest_half_step_speed() {
+        type L = F64x<4>;
+        let n = 7;
+        let v0: Vec<<L as Real>::V3> = (0..n)
+            .map(|i| {
+                let mut v = <L as Real>::V3::ZERO;
+                for k in 0..4 {
+                    v.set_lane(k, DVec3::new(i as f64 - 3.0, (k * i) as f64 * 0.5, 1.0 - k as f64));
+                }
+                v
+            })
+            .collect();
+        let force: Vec<<L as Real>::V3> =
+            (0..n).map(|i| <L as Real>::V3::splat(DVec3::new(0.0, i as f64, -2.0))).collect();
+        let mut im: Vec<L> = (0..n).map(|i| L::splat(1.0 / (1.0 + i as f64))).collect();
+        im[5] = L::from_fn(|k| if k == 2 { f64::NAN } else { 0.5 });
+        let (half, dt) = (0.05, 0.1);
+        let kick = |speed: bool| {
+            let (mut x, mut v, mut p) =
+                (vec![<L as Real>::V3::ZERO; n], vec![<L as Real>::V3::ZERO; n], vec![<L as Real>::V3::ZERO; n]);
+            let (mut f, mut d) = (force.clone(), force.clone());
+            let s2 =
+                first_kick::<L>(&mut x, &v0, &mut v, &mut p, &mut f, &mut d, &im, L::splat(half), L::splat(dt), speed);
+            (s2, x, v, p)
+        };
+        let (s2, x, v, p) = kick(true);
+        let (none, x1, v1, p1) = kick(false);
+        assert_eq!(none, L::splat(0.0));
+        for k in 0..4 {
+            for i in 0..n {
+                let same = |a: DVec3, b: DVec3| a == b || (a.is_nan() && b.is_nan());
+                assert!(
+                    same(x[i].lane(k), x1[i].lane(k))
+                        && same(v[i].lane(k), v1[i].lane(k))
+                        && same(p[i].lane(k), p1[i].lane(k))
+                );
+            }
+            let largest = (0..n)
+                .map(|i| (v0[i].lane(k) + force[i].lane(k) * im[i].lane(k) * half).length_squared())
+                .fold(0.0, f64::max);
+            if k == 2 {
+                assert_eq!(s2.lane(k), f64::INFINITY, "lane {k}");
+            } else {
+                assert_eq!(s2.lane(k), largest, "lane {k}");
+                assert!(largest > 0.0);
+            }
+        }
     }
 }
