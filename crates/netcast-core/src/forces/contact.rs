@@ -373,7 +373,7 @@ const BROAD_MARGIN: f64 = 0.1;
 /// nodes may have drifted by their [`TargetPose::travel`] since the last check of
 /// every node before a pass checks them all again: the bound it gives the
 /// clearances is looser than that check's by at most this.
-const TRAVEL_UNCHECKED: f64 = 1.0 / 32.0;
+const TRAVEL_UNCHECKED: f64 = 1.0 / 8.0;
 
 /// The most passes between two checks of every node, whatever the travel (which
 /// bounds the rounding of the positions the passes between take on trust).
@@ -1448,7 +1448,7 @@ mod tests {
             assert!(contacts > 100_000, "{shape:?} spin {spin}: {contacts} contacts");
             // The travel spares a third of the passes the check of every node at
             // the least (the net turning at 2.6 rad/s moves its nodes up to 5 mm
-            // a pass, against the 4.4 mm of travel a check allows).
+            // a pass, against the 18 mm of travel a check allows the box).
             let checks = kept.candidates.checks;
             assert!(3 * checks < 2 * 3000, "{shape:?} spin {spin}: every node checked in {checks} of 3000 passes");
             assert!(3 * skipped > tests, "{shape:?} spin {spin}: {skipped} of {tests} candidates with a clearance");

@@ -31,7 +31,7 @@
 use super::{NodeSums, StepStart, TimeStepper};
 use crate::forces::Evaluation;
 use crate::forces::ForceModel;
-use crate::lane::{Real, Vec3};
+use crate::lane::{Mask, Real, Vec3};
 use crate::model::{LaneParams, Model};
 use crate::state::State;
 
@@ -224,9 +224,10 @@ fn first_kick<R: Real>(
 ) -> R {
     let n = x.len();
     let (v0, v, p, f, d, im) = (&v0[..n], &mut v[..n], &mut p[..n], &mut f[..n], &mut d[..n], &im[..n]);
-    // The largest square, and a sum that is not finite where a square is not.
+    // The largest square, and whether every square is finite (a chain of one
+    // `and` a node, where a running sum would add its latency to the loop's).
     let zero = R::splat(0.0);
-    let (mut largest, mut sum) = (zero, zero);
+    let (mut largest, mut finite) = (zero, <R::Mask as Mask>::splat(true));
     for i in 0..n {
         let a = f[i] * im[i];
         f[i] = R::V3::ZERO;
@@ -237,13 +238,13 @@ fn first_kick<R: Real>(
         if speed {
             let s2 = v[i].length_squared();
             largest = largest.max(s2);
-            sum += s2;
+            finite = finite & s2.le(R::splat(f64::MAX));
         }
     }
     if !speed {
         return zero;
     }
-    R::select(sum.is_finite(), largest, R::splat(f64::INFINITY))
+    R::select(finite, largest, R::splat(f64::INFINITY))
 }
 
 /// The last kick of velocity Verlet over some nodes: `v += F (m^-1 dt/2)`.
