@@ -965,6 +965,10 @@ impl<R: Real> Simulation<R> {
             s.velocity[i].set_lane(k, DVec3::ZERO);
             s.inverse_mass[i].set_lane(k, 0.0);
         }
+        // The nodes moved without a drift: no bound on their travel is known since.
+        if let Some(t) = s.target.get_mut(k) {
+            t.travel = f64::INFINITY;
+        }
         for b in &mut s.belt_max_elongation {
             b.set_lane(k, 0.0);
         }

@@ -55,7 +55,9 @@ pub struct TargetState {
     /// the start, m: the sum over the steps of the step's bound (the nodes' largest
     /// speed and the body's, with the drift's rounding). The contact's broad phase
     /// ([`crate::forces::contact::TargetPose::contacts`]) skips its check of every
-    /// node while the travel since that check leaves its list valid.
+    /// node while the travel since that check leaves its list valid. Whatever
+    /// moves the nodes otherwise than by the integrator's drift adds its move, or
+    /// sets this infinite (then every pass checks every node).
     pub travel: f64,
 }
 
