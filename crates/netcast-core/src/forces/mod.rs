@@ -203,9 +203,10 @@ fn add_links<R: Real>(
 }
 
 /// Runs `block` on each block's task (the blocks in parallel when there are
-/// several) and returns the largest tension per class over them: the first half of
-/// the force pass, for [`ForceModel::evaluate`] and the steppers that fuse their
-/// node updates into it.
+/// several) and returns, value by value, the largest of what they return (the
+/// largest tension per class; velocity Verlet adds the nodes' largest squared
+/// speed): the first half of the force pass, for [`ForceModel::evaluate`] and the
+/// steppers that fuse their node updates into it.
 pub(crate) fn links_of_blocks<R: Real, T: Send, const N: usize>(
     tasks: Vec<T>,
     block: impl Fn(T) -> [R; N] + Sync + Send,
@@ -218,7 +219,7 @@ pub(crate) fn links_of_blocks<R: Real, T: Send, const N: usize>(
     }
 }
 
-/// The larger of two per-class tension maxima, class by class.
+/// The larger of two blocks' maxima, value by value.
 fn max_tensions<R: Real, const N: usize>(a: [R; N], b: [R; N]) -> [R; N] {
     std::array::from_fn(|c| a[c].max(b[c]))
 }
