@@ -175,19 +175,38 @@ impl Drop for Lock {
 /// failed write (a full disk, a file-size limit, a signal) leaves `path` as it
 /// was and no temporary file; the error names `path`.
 pub fn write_file(path: &Path, bytes: &[u8]) -> Result<()> {
+    write_through_temporary(path, bytes, true)
+}
+
+/// Writes `bytes` to the file `path` as [`write_file`] does, but syncs neither
+/// the file nor the folder. A killed process leaves `path` whole or as it was,
+/// as with [`write_file`]; a crash of the machine (a power loss) may lose the
+/// file or leave it empty. For files whose reader checks each one and makes
+/// again those it finds bad: a study's run records. Two syncs cost from 1 ms to
+/// seconds on a busy disk, and a signal waits for them.
+pub fn write_file_unsynced(path: &Path, bytes: &[u8]) -> Result<()> {
+    write_through_temporary(path, bytes, false)
+}
+
+fn write_through_temporary(path: &Path, bytes: &[u8], sync: bool) -> Result<()> {
     use std::io::Write;
     let dir = path.parent().filter(|p| !p.as_os_str().is_empty()).unwrap_or(Path::new("."));
     let tmp = temporary_file(path);
     let written = std::fs::File::create(&tmp).and_then(|mut f| {
         f.write_all(bytes)?;
-        f.sync_all()
+        if sync {
+            f.sync_all()?;
+        }
+        Ok(())
     });
     if let Err(e) = written.and_then(|()| std::fs::rename(&tmp, path)) {
         let _ = std::fs::remove_file(&tmp);
         return Err(Error::write(path, e));
     }
-    if let Ok(d) = std::fs::File::open(dir) {
-        let _ = d.sync_all();
+    if sync {
+        if let Ok(d) = std::fs::File::open(dir) {
+            let _ = d.sync_all();
+        }
     }
     Ok(())
 }

@@ -1,6 +1,10 @@
 //! One run's result on disk: `runs/r000012.json`, written atomically (a temporary
-//! file, fsync, rename, fsync of the folder) the moment the run ends, so that a
-//! killed study loses no finished run and never leaves half a record.
+//! file, then a rename) the moment the run ends, so that a killed study loses no
+//! finished run and never leaves half a record. A record is not synced to the
+//! disk: a crash of the machine may lose it or leave it empty, and then it does
+//! not parse and the next start runs it again, as it does any record it cannot
+//! read. Syncing each record made a stop wait for the disk: 1.4 s in CI, and 4 s
+//! here with another process writing to the disk.
 
 use crate::error::{Error, Result};
 use crate::plan::{toml_text, Assignment, RunSpec};
@@ -106,18 +110,24 @@ pub fn path_of(runs: &Path, index: usize) -> PathBuf {
 /// temporary `.tmp-PID-NAME` in the same folder, fsync, rename, fsync of the
 /// folder); a failed write leaves no half file and names `path`.
 pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<()> {
-    netcast_io::outdir::write_file(path, bytes).map_err(|e| match e {
+    netcast_io::outdir::write_file(path, bytes).map_err(|e| study_write_error(path, e))
+}
+
+fn study_write_error(path: &Path, e: netcast_io::Error) -> Error {
+    match e {
         netcast_io::Error::Write { path, message } => Error::Write { path, message },
         e => Error::write(path, e),
-    })
+    }
 }
 
 impl RunRecord {
-    /// Stores the record in a runs folder.
+    /// Stores the record in a runs folder, atomically but not synced to the disk
+    /// ([`netcast_io::outdir::write_file_unsynced`]; the module documentation says
+    /// why).
     pub fn store(&self, runs: &Path) -> Result<()> {
         let path = path_of(runs, self.index);
         let json = serde_json::to_vec_pretty(self).map_err(|e| Error::write(&path, e))?;
-        write_atomic(&path, &json)
+        netcast_io::outdir::write_file_unsynced(&path, &json).map_err(|e| study_write_error(&path, e))
     }
 
     /// Reads run `index` from a runs folder: `None` when absent or unreadable (an

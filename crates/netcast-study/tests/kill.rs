@@ -70,6 +70,36 @@ fn killed_sweep_resumes_with_the_same_command() {
     assert_eq!(a.lines().count(), 17);
 }
 
+/// Records are not synced to the disk (a stop would wait for the disk), so a crash
+/// of the machine may leave one empty or cut short: the same command runs those
+/// again and ends with the results of an uninterrupted sweep.
+#[test]
+fn records_a_crash_left_empty_or_cut_short_are_run_again() {
+    let dir = tempfile::tempdir().unwrap();
+    let plan = dir.path().join("plan.toml");
+    std::fs::write(&plan, PLAN).unwrap();
+    let out = dir.path().join("out");
+    let args = ["sweep", plan.to_str().unwrap(), "--out", out.to_str().unwrap(), "--no-figures"];
+    assert!(program().args(args).arg("-q").status().unwrap().success());
+    let whole = std::fs::read_to_string(out.join("results.csv")).unwrap();
+    std::fs::remove_file(out.join("results.csv")).unwrap();
+    let runs = out.join("runs");
+    std::fs::write(runs.join("r000003.json"), b"").unwrap();
+    let seven = runs.join("r000007.json");
+    let text = std::fs::read(&seven).unwrap();
+    std::fs::write(&seven, &text[..text.len() / 2]).unwrap();
+    let again = program().args(args).output().unwrap();
+    let stderr = String::from_utf8_lossy(&again.stderr);
+    assert!(again.status.success(), "{stderr}");
+    assert!(stderr.contains("(14 reused, 2 run now)"), "{stderr}");
+    assert_eq!(std::fs::read_to_string(out.join("results.csv")).unwrap(), whole);
+    // Whole again: the same record but its wall time (its last line).
+    let again = std::fs::read_to_string(&seven).unwrap();
+    let before = String::from_utf8(text).unwrap();
+    let head = |t: &str| t.lines().filter(|l| !l.contains("\"wall_s\"")).collect::<Vec<_>>().join("\n");
+    assert_eq!(head(&again), head(&before));
+}
+
 #[test]
 fn shards_as_processes_merge_into_the_whole_sweep() {
     let dir = tempfile::tempdir().unwrap();
