@@ -216,7 +216,7 @@ for (const [k, c] of cases.entries()) {
     const p = barPosition(t);
     if (p < 0.93 && p > 0.07) put(p, `${t >= 1 ? t.toFixed(0) : t} N`);
   }
-  put(1, `${scale.hi_n.toPrecision(3)} N (largest)`);
+  put(1, `${scale.hi_n.toPrecision(3)} N (largest shown)`);
   put(0, `slack or < ${scale.lo_n.toPrecision(2)} N`);
   bar.append(ticks);
 }

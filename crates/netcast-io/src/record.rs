@@ -12,8 +12,16 @@ use netcast_core::sim::Frame;
 use netcast_core::{Model, Observer, ThreadClass};
 use std::path::{Path, PathBuf};
 
-/// Animation frames kept at most (rows are subsampled evenly to fit).
+/// Animation frames kept at most: every k-th output row from the first, and the
+/// last row, for the smallest k that fits.
 pub const MAX_ANIMATION_FRAMES: usize = 100;
+
+/// The k of the animation's frames for a flight of `rows` output rows: rows 0, k,
+/// 2k, ... up to row `rows - 1`, and that last row, make at most
+/// [`MAX_ANIMATION_FRAMES`] frames.
+pub fn animation_stride(rows: usize) -> usize {
+    rows.saturating_sub(1).div_ceil(MAX_ANIMATION_FRAMES - 1).max(1)
+}
 
 /// The fixed topology of a model, enough to draw and write the net.
 #[derive(Clone, Debug, Default)]
@@ -149,8 +157,12 @@ pub struct Recorder<'a> {
     pub topology: Topology,
     /// Snapshots, in time order.
     pub snapshots: Vec<Snapshot>,
-    /// Animation frames, in time order.
+    /// Animation frames, in time order: every `every`-th output row and the last
+    /// ([`animation_stride`]).
     pub animation: Vec<Snapshot>,
+    /// The latest output row when it was not on the stride (it becomes the
+    /// animation's last frame).
+    animation_last: Option<Snapshot>,
     /// Collection entries of the ParaView frames written.
     pub pvd: Vec<PvdEntry>,
     /// The frames of `replay.html`, when recorded ([`Recorder::with_replay`]).
@@ -167,13 +179,14 @@ impl<'a> Recorder<'a> {
         std::fs::create_dir_all(&vtk).map_err(|e| Error::write(&vtk, e))?;
         Ok(Recorder {
             dir: dir.to_path_buf(),
-            every: rows.div_ceil(MAX_ANIMATION_FRAMES).max(1),
+            every: animation_stride(rows),
             rows,
             row: 0,
             progress,
             topology: Topology::default(),
             snapshots: Vec::new(),
             animation: Vec::new(),
+            animation_last: None,
             pvd: Vec::new(),
             replay: None,
             target_pvd: Vec::new(),
@@ -189,8 +202,10 @@ impl<'a> Recorder<'a> {
         self
     }
 
-    /// The first write error met during the run, if any.
+    /// Ends the recording (the last output row becomes the animation's and the
+    /// replay's last frame); the first write error met during the run, if any.
     pub fn finish(mut self) -> Result<Recorder<'a>> {
+        self.animation.extend(self.animation_last.take());
         if let Some(r) = &mut self.replay {
             r.finish();
         }
@@ -215,6 +230,9 @@ impl Observer for Recorder<'_> {
         if f.row.is_some() {
             if self.row.is_multiple_of(self.every) {
                 self.animation.push(Snapshot::of(f, self.row));
+                self.animation_last = None;
+            } else {
+                self.animation_last = Some(Snapshot::of(f, self.row));
             }
             let file = format!("vtk/frame_{:05}.vtp", self.row);
             if self.error.is_none() {
