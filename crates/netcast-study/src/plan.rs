@@ -1196,7 +1196,7 @@ pub fn keys_overlap(a: &str, b: &str) -> bool {
 
 /// A dotted key with each list index as [`Scenario::set`] reads it (`00` and `+0`
 /// are `0`), so that two spellings of one value compare equal.
-fn canonical(key: &str) -> String {
+pub(crate) fn canonical(key: &str) -> String {
     let part = |s: &str| s.parse::<usize>().map_or_else(|_| s.to_string(), |i| i.to_string());
     key.split('.').map(part).collect::<Vec<_>>().join(".")
 }

@@ -72,15 +72,17 @@ pub fn fnv1a(bytes: &[u8]) -> u64 {
 pub const DRAWN: &str = " (drawn)";
 
 /// The column names of inputs set in this order (case, parameters or variables,
-/// then draws): each its key, but a key that an earlier input sets too (a draw
-/// scattered about a swept value) is `KEY (drawn)`, so that every name is unique.
+/// then draws): each its key, but a key that an earlier input sets too, under
+/// any spelling of its index (`pilots.speed.00` is `pilots.speed.0`), is
+/// `KEY (drawn)`: a draw scattered about a swept value. Every name is then unique
+/// even where its index is read. (A draw of `pilots.speed.0` beside a
+/// `pilots.speed.*` or `pilots.speed` column keeps its key, which is already its
+/// own.)
 pub fn column_names<'a>(keys: impl IntoIterator<Item = &'a str>) -> Vec<String> {
-    let mut out: Vec<String> = Vec::new();
-    for key in keys {
-        let name = if out.iter().any(|n| n == key) { format!("{key}{DRAWN}") } else { key.to_string() };
-        out.push(name);
-    }
-    out
+    let keys: Vec<&str> = keys.into_iter().collect();
+    let canonical: Vec<String> = keys.iter().map(|k| crate::plan::canonical(k)).collect();
+    let drawn = |i: usize| canonical[..i].contains(&canonical[i]);
+    (0..keys.len()).map(|i| if drawn(i) { format!("{}{DRAWN}", keys[i]) } else { keys[i].to_string() }).collect()
 }
 
 /// The inputs of a run as `[column, TOML text]` ([`column_names`]).
@@ -176,5 +178,29 @@ pub fn clean_temporaries(dir: &Path) {
                 let _ = std::fs::remove_file(e.path());
             }
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_draw_of_a_swept_value_is_named_drawn_under_any_spelling_of_its_key() {
+        let names = |keys: &[&str]| column_names(keys.iter().copied());
+        assert_eq!(names(&["pilots.speed.0", "pilots.speed.0"]), ["pilots.speed.0", "pilots.speed.0 (drawn)"]);
+        // The same value by another spelling of its index: `pilots.speed.00` had
+        // no `(drawn)` beside a `pilots.speed.0` parameter.
+        assert_eq!(names(&["pilots.speed.0", "pilots.speed.00"]), ["pilots.speed.0", "pilots.speed.00 (drawn)"]);
+        assert_eq!(names(&["pilots.speed.+1", "pilots.speed.1"]), ["pilots.speed.+1", "pilots.speed.1 (drawn)"]);
+        // A name of its own already: a draw beside its list or `*`.
+        assert_eq!(names(&["pilots.speed", "pilots.speed.2"]), ["pilots.speed", "pilots.speed.2"]);
+        assert_eq!(names(&["pilots.speed.*", "pilots.speed.3"]), ["pilots.speed.*", "pilots.speed.3"]);
+        // Other values keep their keys.
+        assert_eq!(
+            names(&["pilots.speed.0", "pilots.speed.1", "belts.force"]),
+            ["pilots.speed.0", "pilots.speed.1", "belts.force"]
+        );
+        assert_eq!(names(&["pilots.speed.1", "pilots.speed.10"]), ["pilots.speed.1", "pilots.speed.10"]);
     }
 }
