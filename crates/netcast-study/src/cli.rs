@@ -245,10 +245,10 @@ pub fn execute(cmd: &Command) -> Result<i32> {
             say(
                 options,
                 format!(
-                    "sweep {}: {} of {} runs done ({} reused, {} run now): {} ok, {} invalid, {} failed; {}",
+                    "sweep {}: {} of {} done ({} reused, {} run now): {} ok, {} invalid, {} failed; {}",
                     if o.complete { "complete" } else { "stopped" },
                     o.ok + o.invalid + o.failed,
-                    o.selected,
+                    crate::count(o.selected, "run"),
                     o.reused,
                     o.ran,
                     o.ok,
@@ -264,9 +264,9 @@ pub fn execute(cmd: &Command) -> Result<i32> {
             say(
                 options,
                 format!(
-                    "merged {} folders: {} runs: {} ok, {} invalid, {} failed; {}",
-                    dirs.len(),
-                    o.total_runs,
+                    "merged {}: {}: {} ok, {} invalid, {} failed; {}",
+                    crate::count(dirs.len(), "folder"),
+                    crate::count(o.total_runs, "run"),
                     o.ok,
                     o.invalid,
                     o.failed,
@@ -281,15 +281,19 @@ pub fn execute(cmd: &Command) -> Result<i32> {
             if !o.complete {
                 say(
                     options,
-                    format!("optimize stopped after {} new runs ({} reused); run it again to go on", o.ran, o.reused),
+                    format!(
+                        "optimize stopped after {} ({} reused); run it again to go on",
+                        crate::count(o.ran, "new run"),
+                        o.reused
+                    ),
                 );
                 return Ok(3);
             }
             say(
                 options,
                 format!(
-                    "optimize complete: {} runs ({} reused, {} run now); Pareto set of {} in {}",
-                    o.evaluations,
+                    "optimize complete: {} ({} reused, {} run now); Pareto set of {} in {}",
+                    crate::count(o.evaluations, "run"),
                     o.reused,
                     o.ran,
                     o.pareto.len(),

@@ -42,6 +42,15 @@ pub mod shard;
 pub mod sobol;
 
 pub use error::{Error, Result};
+
+/// `n` and the noun, plural but for one, for messages: `1 run`, `2 runs`.
+pub(crate) fn count(n: usize, noun: &str) -> String {
+    if n == 1 {
+        format!("1 {noun}")
+    } else {
+        format!("{n} {noun}s")
+    }
+}
 pub use optimize::{run_optimize, OptimizeOutcome};
 pub use plan::{LoadedPlan, Plan};
 pub use runner::{merge, run_sweep, Options, Shard, SweepOutcome};

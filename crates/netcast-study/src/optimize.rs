@@ -240,11 +240,11 @@ pub fn run_optimize(plan: &LoadedPlan, out: &Path, opts: &Options) -> Result<Opt
     if !opts.quiet {
         let draws_note = if mc { format!(" x {samples} draws") } else { String::new() };
         eprintln!(
-            "optimize {}: NSGA-II, population {} x {} generations{draws_note} = {} runs into {}",
+            "optimize {}: NSGA-II, population {} x {}{draws_note} = {} into {}",
             plan.path.display(),
             s.population,
-            s.generations,
-            info.total_runs,
+            crate::count(s.generations, "generation"),
+            crate::count(info.total_runs, "run"),
             out.display()
         );
     }

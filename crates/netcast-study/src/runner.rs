@@ -283,7 +283,8 @@ pub(crate) fn execute(
         Some(signal) => Err(Error::Interrupted {
             signal,
             message: format!(
-                "{done} of {total_label} runs finished and kept in {}; the same command resumes the rest",
+                "{done} of {} finished and kept in {}; the same command resumes the rest",
+                crate::count(total_label, "run"),
                 runs.display()
             ),
         }),
@@ -392,8 +393,10 @@ pub fn run_sweep(plan: &LoadedPlan, out: &Path, opts: &Options) -> Result<SweepO
     };
     if let Some(s) = opts.shard.filter(|s| s.count > list.runs.len()) {
         return Err(Error::Mismatch(format!(
-            "--shard {s}: this plan has {n} runs, so at most {n} slices (--shard K/N with N <= {n}): with more \
+            "--shard {s}: this plan has {}, so at most {} (--shard K/N with N <= {n}): with more \
              slices than runs, some slices hold no run",
+            crate::count(list.runs.len(), "run"),
+            crate::count(list.runs.len(), "slice"),
             n = list.runs.len()
         )));
     }
@@ -403,8 +406,13 @@ pub fn run_sweep(plan: &LoadedPlan, out: &Path, opts: &Options) -> Result<SweepO
     let specs: Vec<RunSpec> = chosen.iter().map(|&i| list.runs[i].clone()).collect();
     let sel_fps: Vec<String> = chosen.iter().map(|&i| fps[i].clone()).collect();
     if !opts.quiet {
-        let what = opts.shard.map_or(String::new(), |s| format!(" (shard {s}: {} runs)", specs.len()));
-        eprintln!("sweep {}: {} runs{what} into {}", plan.path.display(), list.runs.len(), out.display());
+        let what = opts.shard.map_or(String::new(), |s| format!(" (shard {s}: {})", crate::count(specs.len(), "run")));
+        eprintln!(
+            "sweep {}: {}{what} into {}",
+            plan.path.display(),
+            crate::count(list.runs.len(), "run"),
+            out.display()
+        );
     }
     let (records, reused, ran) = execute(&plan.base, &specs, &sel_fps, &out.join("runs"), opts, (0, specs.len()))?;
     let complete = records.iter().all(|r| r.is_some());
@@ -792,9 +800,10 @@ pub fn merge(dirs: &[PathBuf], out: &Path, opts: &Options) -> Result<SweepOutcom
     if !missing.is_empty() {
         let show: Vec<String> = missing.iter().take(12).map(|i| i.to_string()).collect();
         return Err(Error::Mismatch(format!(
-            "merge: {} of {} runs are missing (runs {}{}): run the missing shards first (the same command resumes them)",
+            "merge: {} of {} {} missing (runs {}{}): run the missing shards first (the same command resumes them)",
             missing.len(),
-            info.total_runs,
+            crate::count(info.total_runs, "run"),
+            if missing.len() == 1 { "is" } else { "are" },
             show.join(", "),
             if missing.len() > 12 { ", ..." } else { "" }
         )));

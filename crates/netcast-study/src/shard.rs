@@ -168,8 +168,9 @@ fn slurm_shard(id: usize, count: Option<usize>, env: &dyn Fn(&str) -> Option<Str
             let top = span.map_or(id, |(_, hi)| hi);
             if top > n {
                 return Err(refuse(format!(
-                    "--shard {given}: the array's task ids run to {top}, beyond the {n} slices (task id = slice \
-                     number, 1 to {n})"
+                    "--shard {given}: the array's task ids run to {top}, beyond the {} (task id = slice \
+                     number, 1 to {n})",
+                    crate::count(n, "slice")
                 )));
             }
             Ok(Shard { number: id, count: n })

@@ -105,3 +105,25 @@ fn threads_are_bounded_and_a_pool_that_cannot_start_is_an_error() {
         assert!(!e.contains("panicked"), "{e}");
     }
 }
+
+/// Counts in messages agree with their nouns: a one-run sweep said "1 runs".
+#[test]
+fn messages_count_one_run_in_the_singular() {
+    let dir = tempfile::tempdir().unwrap();
+    let plan = dir.path().join("plan.toml");
+    std::fs::write(&plan, PLAN.replace("[2.0, 5.0, 9.0, 14.0]", "[2.0]")).unwrap();
+    let out = dir.path().join("one");
+    let o = study(&["sweep", s(&plan), "--out", s(&out), "--no-figures"]);
+    let e = err(&o);
+    assert_eq!(o.status.code(), Some(0), "{e}");
+    assert!(e.contains(": 1 run into "), "{e}");
+    assert!(e.contains("sweep complete: 1 of 1 run done (0 reused, 1 run now)"), "{e}");
+    let o = study(&["sweep", s(&plan), "--out", s(&dir.path().join("two")), "--shard", "2/2", "-q"]);
+    let e = err(&o);
+    assert!(e.contains("this plan has 1 run, so at most 1 slice (--shard K/N with N <= 1)"), "{e}");
+    let merged = dir.path().join("merged");
+    let o = study(&["sweep", "merge", s(&out), "--out", s(&merged)]);
+    let e = err(&o);
+    assert_eq!(o.status.code(), Some(0), "{e}");
+    assert!(e.contains("merged 1 folder: 1 run: 1 ok"), "{e}");
+}
