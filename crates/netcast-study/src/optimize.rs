@@ -32,7 +32,9 @@ use crate::figures;
 use crate::nsga2::{self, Evaluation};
 use crate::plan::{apply, Assignment, LoadedPlan, RunSpec, Sense, Statistic};
 use crate::record::{fingerprint, fnv1a, write_atomic, RunRecord, Status};
-use crate::runner::{cell, execute, number, prepare, write_results, write_table, Options, ResultsTable, StudyInfo};
+use crate::runner::{
+    cell, execute, number, prepare, worker_pool, write_results, write_table, Options, ResultsTable, StudyInfo,
+};
 use std::path::{Path, PathBuf};
 
 /// What an optimisation did.
@@ -236,6 +238,7 @@ pub fn run_optimize(plan: &LoadedPlan, out: &Path, opts: &Options) -> Result<Opt
         grid2: None,
         saltelli: None,
     };
+    let pool = worker_pool(opts)?;
     let _lock = prepare(out, &info)?;
     if !opts.quiet {
         let draws_note = if mc { format!(" x {samples} draws") } else { String::new() };
@@ -280,8 +283,9 @@ pub fn run_optimize(plan: &LoadedPlan, out: &Path, opts: &Options) -> Result<Opt
         let fps: Vec<String> = specs.iter().map(|r| fingerprint(&base_json, r)).collect();
         let mut o = opts.clone();
         o.limit = budget;
-        let (records, r, n) = execute(&plan.base, &specs, &fps, &runs_dir, &o, (first * samples, info.total_runs))
-            .map_err(Stop::Error)?;
+        let (records, r, n) =
+            execute(&plan.base, &specs, &fps, &runs_dir, (&o, &pool), (first * samples, info.total_runs))
+                .map_err(Stop::Error)?;
         reused += r;
         ran += n;
         budget = budget.map(|b| b - n);

@@ -242,7 +242,7 @@ pub(crate) fn execute(
     specs: &[RunSpec],
     fingerprints: &[String],
     runs: &Path,
-    opts: &Options,
+    (opts, pool): (&Options, &rayon::ThreadPool),
     (done_before, total_label): (usize, usize),
 ) -> Result<(Vec<Option<RunRecord>>, usize, usize)> {
     std::fs::create_dir_all(runs).map_err(|e| Error::write(runs, e))?;
@@ -269,10 +269,6 @@ pub(crate) fn execute(
         pending.truncate(limit);
     }
     let mut done = done_before + reused;
-    let pool = rayon::ThreadPoolBuilder::new().num_threads(opts.threads.unwrap_or(0)).build().map_err(|e| {
-        let n = opts.threads.map_or("the".to_string(), |n| n.to_string());
-        Error::Mismatch(format!("cannot start {n} worker threads (--threads): {e}; ask for fewer"))
-    })?;
     // Flown together between two stores of the finished records: one full batch
     // per thread, so that an interrupted study loses at most one batch a thread.
     let chunk = opts.lanes.width() * pool.current_num_threads().max(1);
@@ -322,6 +318,15 @@ pub(crate) fn execute(
         }
     }
     Ok((out, reused, ran))
+}
+
+/// The study's worker threads (`--threads`), started before the output folder is
+/// made, so that a study that cannot start them leaves no folder behind.
+pub(crate) fn worker_pool(opts: &Options) -> Result<rayon::ThreadPool> {
+    rayon::ThreadPoolBuilder::new().num_threads(opts.threads.unwrap_or(0)).build().map_err(|e| {
+        let n = opts.threads.map_or("the".to_string(), |n| n.to_string());
+        Error::Mismatch(format!("cannot start {n} worker threads (--threads): {e}; ask for fewer"))
+    })
 }
 
 /// Takes the lock of the output folder (held until the returned lock is dropped:
@@ -400,6 +405,7 @@ pub fn run_sweep(plan: &LoadedPlan, out: &Path, opts: &Options) -> Result<SweepO
             n = list.runs.len()
         )));
     }
+    let pool = worker_pool(opts)?;
     let _lock = prepare(out, &info)?;
     let chosen: Vec<usize> =
         (0..list.runs.len()).filter(|&i| opts.shard.is_none_or(|s| s.holds(list.runs[i].index))).collect();
@@ -414,7 +420,8 @@ pub fn run_sweep(plan: &LoadedPlan, out: &Path, opts: &Options) -> Result<SweepO
             out.display()
         );
     }
-    let (records, reused, ran) = execute(&plan.base, &specs, &sel_fps, &out.join("runs"), opts, (0, specs.len()))?;
+    let (records, reused, ran) =
+        execute(&plan.base, &specs, &sel_fps, &out.join("runs"), (opts, &pool), (0, specs.len()))?;
     let complete = records.iter().all(|r| r.is_some());
     let (done, results) = assemble(out, &info, opts)?;
     let count = |s: Status| done.iter().filter(|r| r.status == s).count();

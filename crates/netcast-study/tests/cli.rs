@@ -103,6 +103,7 @@ fn threads_are_bounded_and_a_pool_that_cannot_start_is_an_error() {
         assert_eq!(r.status.code(), Some(1), "{e}");
         assert!(e.contains("cannot start 1000 worker threads (--threads)") && e.contains("ask for fewer"), "{e}");
         assert!(!e.contains("panicked"), "{e}");
+        assert!(!out.exists(), "a study that could not start its threads made {}", out.display());
     }
 }
 
