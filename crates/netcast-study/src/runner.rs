@@ -320,6 +320,32 @@ pub(crate) fn execute(
     Ok((out, reused, ran))
 }
 
+/// The fields of `study.json` in which two descriptions differ, with both values
+/// where they are short: `metrics ["a"] against ["a", "b"]`.
+fn differences(first: &StudyInfo, other: &StudyInfo) -> String {
+    let (serde_json::Value::Object(a), serde_json::Value::Object(b)) =
+        (serde_json::to_value(first).expect("serialises"), serde_json::to_value(other).expect("serialises"))
+    else {
+        unreachable!("a StudyInfo is a JSON object")
+    };
+    let shown = |v: Option<&serde_json::Value>| {
+        let text = v.map_or("nothing".to_string(), |v| v.to_string());
+        if text.chars().count() > 80 {
+            format!("{}...", text.chars().take(77).collect::<String>())
+        } else {
+            text
+        }
+    };
+    let mut keys: Vec<&String> = a.keys().chain(b.keys()).collect();
+    keys.sort();
+    keys.dedup();
+    keys.into_iter()
+        .filter(|k| a.get(*k) != b.get(*k))
+        .map(|k| format!("`{k}` {} against {}", shown(b.get(k)), shown(a.get(k))))
+        .collect::<Vec<_>>()
+        .join(", ")
+}
+
 /// The study's worker threads (`--threads`), started before the output folder is
 /// made, so that a study that cannot start them leaves no folder behind.
 pub(crate) fn worker_pool(opts: &Options) -> Result<rayon::ThreadPool> {
@@ -762,13 +788,23 @@ pub fn merge(dirs: &[PathBuf], out: &Path, opts: &Options) -> Result<SweepOutcom
                 let mut b = this.clone();
                 a.shard = None;
                 b.shard = None;
-                if a != b {
+                if a.fingerprint != b.fingerprint || a.kind != b.kind {
                     return Err(Error::Mismatch(format!(
                         "{} holds another study than {} (fingerprint {} against {})",
                         d.display(),
                         dirs[0].display(),
                         this.fingerprint,
                         i.fingerprint
+                    )));
+                }
+                if a != b {
+                    return Err(Error::Mismatch(format!(
+                        "{} holds the runs of the study in {} (fingerprint {}) but describes them otherwise: {}; \
+                         run its slice again into a new folder with the plan and the netcast of the others",
+                        d.display(),
+                        dirs[0].display(),
+                        this.fingerprint,
+                        differences(&a, &b)
                     )));
                 }
             }

@@ -144,6 +144,28 @@ fn three_shards_merge_into_the_unsharded_sweep_and_failures_are_recorded() {
     assert!(e.contains("another study"), "{e}");
 }
 
+/// Slices of one sweep (the same runs) whose plans differ in what they describe
+/// (here the metrics) are refused by name: the message said "another study" and
+/// showed the same fingerprint twice.
+#[test]
+fn merge_names_what_differs_between_slices_of_the_same_runs() {
+    let dir = tempfile::tempdir().unwrap();
+    let body = "metrics = [\"max_area_m2\"]\n[[parameter]]\nkey = \"belts.force\"\nvalues = [5.0, 20.0]\n";
+    let p = plan(dir.path(), "a.toml", body);
+    let q = plan(dir.path(), "b.toml", &body.replace("[\"max_area_m2\"]", "[\"max_area_m2\", \"max_tension_n\"]"));
+    let (one, two) = (dir.path().join("one"), dir.path().join("two"));
+    run_sweep(&p, &one, &Options { shard: Some(Shard { number: 1, count: 2 }), ..quiet() }).unwrap();
+    run_sweep(&q, &two, &Options { shard: Some(Shard { number: 2, count: 2 }), ..quiet() }).unwrap();
+    let e = merge(&[one.clone(), two.clone()], &dir.path().join("m"), &quiet()).unwrap_err().to_string();
+    assert!(e.contains("holds the runs of the study in"), "{e}");
+    assert!(e.contains("`metrics` [\"max_area_m2\",\"max_tension_n\"] against [\"max_area_m2\"]"), "{e}");
+    assert!(!e.contains("another study"), "{e}");
+    // The slice run again with the first plan merges.
+    let again = dir.path().join("again");
+    run_sweep(&p, &again, &Options { shard: Some(Shard { number: 2, count: 2 }), ..quiet() }).unwrap();
+    merge(&[one, again], &dir.path().join("m"), &quiet()).unwrap();
+}
+
 #[test]
 fn a_stopped_sweep_resumes_and_loses_nothing() {
     let dir = tempfile::tempdir().unwrap();
