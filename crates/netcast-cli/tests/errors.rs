@@ -115,8 +115,9 @@ fn output_paths() {
 }
 
 /// `--threads` is bounded (1 to 1024, as netcast-study and the Python module take
-/// it); a count the system cannot start (here under a 400 MB address space: 2 MiB
-/// of stack a thread) is an error naming it, not a panic.
+/// it); a count the system cannot start (here a 1 TiB stack a thread, from
+/// RUST_MIN_STACK, under a 4 GB address space: the first thread cannot start, so
+/// no thread that started fails afterwards) is an error naming it, not a panic.
 #[test]
 fn threads_are_bounded_and_a_pool_that_cannot_start_is_an_error() {
     for n in ["0", "1025", "65535"] {
@@ -131,7 +132,8 @@ fn threads_are_bounded_and_a_pool_that_cannot_start_is_an_error() {
     assert_eq!(out.status.code(), Some(0), "{}", String::from_utf8_lossy(&out.stderr));
     if cfg!(target_os = "linux") {
         let out = std::process::Command::new("sh")
-            .args(["-c", "ulimit -v 400000 && exec \"$0\" \"$@\"", env!("CARGO_BIN_EXE_netcast")])
+            .args(["-c", "ulimit -v 4000000 && exec \"$0\" \"$@\"", env!("CARGO_BIN_EXE_netcast")])
+            .env("RUST_MIN_STACK", (1u64 << 40).to_string())
             .args(["--threads", "1000", "scenario"])
             .output()
             .unwrap();

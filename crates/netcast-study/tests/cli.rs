@@ -93,9 +93,15 @@ fn threads_are_bounded_and_a_pool_that_cannot_start_is_an_error() {
     let o = study(&["-q", "--threads", "1024", "sweep", s(&plan), "--out", s(&out), "--no-figures"]);
     assert_eq!(o.status.code(), Some(0), "{}", err(&o));
     if cfg!(target_os = "linux") {
+        // Each worker asks for a 1 TiB stack (std reads RUST_MIN_STACK) under a
+        // 4 GB address space, so the first thread cannot start. (A limit of 400 MB
+        // with the default stacks stopped the pool some 190 threads in, and 2 of
+        // 30 times a thread that had started then failed its own small
+        // allocations, and the process aborted, exit 134.)
         let out = dir.path().join("limited");
         let r = Command::new("sh")
-            .args(["-c", "ulimit -v 400000 && exec \"$0\" \"$@\"", env!("CARGO_BIN_EXE_netcast-study")])
+            .args(["-c", "ulimit -v 4000000 && exec \"$0\" \"$@\"", env!("CARGO_BIN_EXE_netcast-study")])
+            .env("RUST_MIN_STACK", (1u64 << 40).to_string())
             .args(["-q", "--threads", "1000", "sweep", s(&plan), "--out", s(&out)])
             .output()
             .unwrap();
