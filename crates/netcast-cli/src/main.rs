@@ -32,7 +32,7 @@ struct Cli {
     quiet: bool,
     /// Worker threads of the pool that runs the cases in parallel and splits the force
     /// passes of large nets, 1 to 1024 (default: one per core). Results do not depend on it.
-    #[arg(long, global = true, value_name = "N", value_parser = clap::value_parser!(u16).range(1..=netcast_study::cli::MAX_THREADS as i64))]
+    #[arg(long, global = true, value_name = "N", allow_negative_numbers = true, value_parser = clap::value_parser!(u16).range(1..=netcast_study::cli::MAX_THREADS as i64))]
     threads: Option<u16>,
     #[command(subcommand)]
     command: Command,
@@ -99,7 +99,7 @@ enum SweepCommand {
 #[derive(Args)]
 struct StudyOptions {
     /// Run at most N new runs, then stop (exit code 3; the same command goes on).
-    #[arg(long, value_name = "N")]
+    #[arg(long, value_name = "N", allow_negative_numbers = true)]
     limit: Option<usize>,
     /// Write no figures.
     #[arg(long)]
@@ -130,20 +130,20 @@ struct BenchArgs {
     #[arg(long)]
     json: bool,
     /// Nodes per edge of the nets to time (comma-separated).
-    #[arg(long, value_delimiter = ',', default_value = "10,50,100,200", value_parser = clap::value_parser!(u16).range(2..=1000))]
+    #[arg(long, value_delimiter = ',', default_value = "10,50,100,200", allow_negative_numbers = true, value_parser = clap::value_parser!(u16).range(2..=1000))]
     sizes: Vec<u16>,
     /// Wall time to step each size for, s, in (0, 3600].
-    #[arg(long, default_value = "2", value_parser = bench_seconds)]
+    #[arg(long, default_value = "2", allow_negative_numbers = true, value_parser = bench_seconds)]
     seconds: f64,
     /// Step each size exactly K times instead of for --seconds: the same work, and the
     /// same peak memory, on every machine.
-    #[arg(long, value_name = "K", conflicts_with = "seconds", value_parser = clap::value_parser!(u64).range(1..))]
+    #[arg(long, value_name = "K", conflicts_with = "seconds", allow_negative_numbers = true, value_parser = clap::value_parser!(u64).range(1..))]
     steps: Option<u64>,
     /// Skip the 4-case paper comparison (some 10 s of CPU).
     #[arg(long)]
     no_paper: bool,
     /// Measure everything this many times, the sizes in turn, and report medians.
-    #[arg(long, default_value_t = 1, value_parser = clap::value_parser!(u16).range(1..=100))]
+    #[arg(long, default_value_t = 1, allow_negative_numbers = true, value_parser = clap::value_parser!(u16).range(1..=100))]
     rounds: u16,
     /// Also time each size on one thread in every round, and report the median ratio.
     #[arg(long)]
@@ -157,7 +157,7 @@ struct BenchArgs {
     #[arg(long, value_name = "K", default_value = "16", value_parser = parse_bench_flights, allow_hyphen_values = true)]
     ensemble_flights: usize,
     /// Simulated duration of each ensemble flight, s [default: 1].
-    #[arg(long, value_name = "S", value_parser = positive_seconds)]
+    #[arg(long, value_name = "S", allow_negative_numbers = true, value_parser = positive_seconds)]
     ensemble_duration: Option<f64>,
 }
 

@@ -153,6 +153,31 @@ fn bad_arguments_are_usage_errors() {
     assert_eq!(out.status.code(), Some(2));
 }
 
+/// A negative number given to a numeric option is that option's value, refused by
+/// its range with the option named (it was "unexpected argument '-1' found", with a
+/// tip to pass it after `--`, which made it a positional argument).
+#[test]
+fn a_negative_number_is_refused_naming_its_option() {
+    let cases: [(&[&str], &str); 8] = [
+        (&["--threads", "-1", "scenario"], "'--threads <N>'"),
+        (&["bench", "--sizes", "-1"], "'--sizes <SIZES>'"),
+        (&["bench", "--seconds", "-1"], "'--seconds <SECONDS>'"),
+        (&["bench", "--steps", "-1"], "'--steps <K>'"),
+        (&["bench", "--rounds", "-1"], "'--rounds <ROUNDS>'"),
+        (&["bench", "--ensemble-duration", "-1"], "'--ensemble-duration <S>'"),
+        (&["sweep", "plan.toml", "--out", "o", "--limit", "-1"], "'--limit <N>'"),
+        (&["optimize", "plan.toml", "--out", "o", "--limit", "-2"], "'--limit <N>'"),
+    ];
+    for (args, option) in cases {
+        let out = netcast().args(args).output().unwrap();
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(2), "{args:?}: {err}");
+        let first = err.lines().next().unwrap_or_default();
+        assert!(first.starts_with("error: invalid value '-"), "{args:?}: {err}");
+        assert!(first.contains(&format!("for {option}")), "{args:?}: {err}");
+    }
+}
+
 /// A step far above the stable step blows up; the message names the model's stable
 /// step and the automatic step, and the step it suggests runs (issue 16, item 1).
 #[test]
