@@ -573,6 +573,16 @@ fn run_command(cli: Cli) -> Result<(), Error> {
             finish(staging, &results, !a.no_replay, quiet)
         }
         Command::Scenario(a) => {
+            // It writes a file and flies nothing: --threads (global) would be read and ignored.
+            if let Some(n) = cli.threads {
+                return Err(Error::Invalid {
+                    origin: format!("--threads {n}"),
+                    key: "threads".into(),
+                    message:
+                        "scenario takes no --threads: it writes the default scenario and flies nothing; leave it out"
+                            .into(),
+                });
+            }
             let text = keys::commented_toml(&Scenario::default());
             match a.out {
                 Some(path) => {

@@ -128,7 +128,7 @@ fn threads_are_bounded_and_a_pool_that_cannot_start_is_an_error() {
     }
     let help = netcast().arg("--help").output().unwrap();
     assert!(String::from_utf8_lossy(&help.stdout).contains("1 to 1024"));
-    let out = netcast().args(["--threads", "1024", "scenario"]).output().unwrap();
+    let out = netcast().args(["--threads", "1024", "check", "../../scenarios/paper.toml"]).output().unwrap();
     assert_eq!(out.status.code(), Some(0), "{}", String::from_utf8_lossy(&out.stderr));
     if cfg!(target_os = "linux") {
         let out = std::process::Command::new("sh")
@@ -143,6 +143,17 @@ fn threads_are_bounded_and_a_pool_that_cannot_start_is_an_error() {
         assert!(err.starts_with("error: --threads 1000: cannot start 1000 worker threads"), "{err}");
         assert!(err.contains("ask for fewer"), "{err}");
     }
+}
+
+/// `scenario` writes a file and flies nothing, so `--threads` (global) is refused,
+/// as `sweep merge` refuses it, not read and ignored.
+#[test]
+fn scenario_refuses_threads_it_would_not_use() {
+    fails(&["--threads", "4", "scenario"], &["--threads 4", "scenario takes no --threads"]);
+    let dir = tempfile::tempdir().unwrap();
+    let file = dir.path().join("s.toml");
+    fails(&["scenario", "--threads", "2", "--out", file.to_str().unwrap()], &["--threads 2"]);
+    assert!(!file.exists(), "nothing written");
 }
 
 #[test]
