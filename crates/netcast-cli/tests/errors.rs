@@ -134,7 +134,7 @@ fn threads_are_bounded_and_a_pool_that_cannot_start_is_an_error() {
         let out = std::process::Command::new("sh")
             .args(["-c", "ulimit -v 4000000 && exec \"$0\" \"$@\"", env!("CARGO_BIN_EXE_netcast")])
             .env("RUST_MIN_STACK", (1u64 << 40).to_string())
-            .args(["--threads", "1000", "scenario"])
+            .args(["--threads", "1000", "check", "../../scenarios/paper.toml"])
             .output()
             .unwrap();
         let err = String::from_utf8_lossy(&out.stderr);
