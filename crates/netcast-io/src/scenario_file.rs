@@ -56,6 +56,13 @@ impl ScenarioFile {
             }
             Error::Syntax { path: path.clone(), location: Location::of(&text, at), key, message }
         })?;
+        if let Some((key, at, given, wanted)) = overlong_list(&text, &scenario) {
+            let mut message = format!("invalid length {given}, expected an array of length {wanted}");
+            if let Some(d) = doc_of(&key) {
+                message.push_str(&format!(" (unit {}; allowed {})", d.unit, d.allowed));
+            }
+            return Err(Error::Syntax { path, location: Location::of(&text, at), key: Some(key), message });
+        }
         Ok(ScenarioFile { path, text, scenario })
     }
 
@@ -185,6 +192,36 @@ fn key_by_line(text: &str, at: usize) -> Option<String> {
     })
 }
 
+/// The first list in the text longer than its key's list in the scenario, as
+/// (key, byte offset of its first extra element, its length, the key's length):
+/// the TOML reader fills a fixed-size list from the first elements and drops the
+/// rest unsaid (a list too short it refuses).
+fn overlong_list(text: &str, scenario: &Scenario) -> Option<(String, usize, usize, usize)> {
+    fn walk(item: &Item, path: &mut Vec<String>, scenario: &Scenario) -> Option<(String, usize, usize, usize)> {
+        if let Some(t) = item.as_table_like() {
+            for (name, child) in t.iter() {
+                path.push(name.to_string());
+                let found = walk(child, path, scenario);
+                path.pop();
+                if found.is_some() {
+                    return found;
+                }
+            }
+        } else if let Some(a) = item.as_array() {
+            let key = path.join(".");
+            if let Ok(toml::Value::Array(wanted)) = scenario.get(&key) {
+                if a.len() > wanted.len() {
+                    let at = a.get(wanted.len()).and_then(|v| v.span()).map_or(0, |s| s.start);
+                    return Some((key, at, a.len(), wanted.len()));
+                }
+            }
+        }
+        None
+    }
+    let doc = ImDocument::parse(text).ok()?;
+    walk(doc.as_item(), &mut Vec::new(), scenario)
+}
+
 /// The byte offset of a dotted key's value in the text (or of its key).
 fn locate(text: &str, key: &str) -> Option<usize> {
     let doc = ImDocument::parse(text).ok()?;
@@ -279,6 +316,39 @@ mod tests {
         file.apply(&sets).unwrap();
         assert!(file.validate(&sets).unwrap_err().to_string().starts_with("x.toml:2:24: `pilots.mass.3`"));
         assert!(set_covers("pilots.mass", "pilots.mass.3") && !set_covers("pilots.mass.3", "pilots.mass.30"));
+    }
+
+    /// A list longer than its key's was read as its first elements, the rest
+    /// dropped unsaid (`wind = [0, 0, 0, 1]` flew without wind, five pilot masses
+    /// flew the first four); a list too short was refused. Both are now refused,
+    /// at the first extra element.
+    #[test]
+    fn a_list_longer_than_its_key_s_is_refused() {
+        let cases = [
+            ("[pilots]\nmass = [1.0, 1.0, 1.0, 1.0, 2.0]\n", "x.toml:2:29: key `pilots.mass`", "length 5", "length 4"),
+            ("[environment]\nwind = [0, 0, 0, 1]\n", "x.toml:2:18: key `environment.wind`", "length 4", "length 3"),
+            (
+                "target = { shape = \"box\", inertia = [1, 1, 1, 1] }\n",
+                "x.toml:1:47: key `target.inertia`",
+                "length 4",
+                "length 3",
+            ),
+            (
+                "target.half_extents = [1, 2, 3, 4, 5]\n",
+                "x.toml:1:33: key `target.half_extents`",
+                "length 5",
+                "length 3",
+            ),
+        ];
+        for (text, at, given, wanted) in cases {
+            let msg = ScenarioFile::parse("x.toml".into(), text.into()).unwrap_err().to_string();
+            assert!(msg.starts_with(at) && msg.contains(given) && msg.contains(wanted), "{msg}");
+            assert!(msg.contains("allowed"), "{msg}");
+        }
+        // Lists of their own length, and the reference, are read as before.
+        let text = "[pilots]\nmass = [1.0, 1.0, 1.0, 2.0]\n[environment]\nwind = [0, 0, 1]\n";
+        assert_eq!(ScenarioFile::parse("x.toml".into(), text.into()).unwrap().scenario.pilots.mass[3], 2.0);
+        ScenarioFile::read(None).unwrap();
     }
 
     #[test]
