@@ -403,18 +403,29 @@ impl Cadence {
     /// fall on states where it is evaluated, whose velocities have had both
     /// halves of its impulse: the steps of a row and of the run are multiples of
     /// m (rounded up).
+    ///
+    /// A count past what a `u64` holds (a step below 1e-18 s, an interval above
+    /// 1e14 s at the reference step) stays at `u64::MAX`, a run that the estimate
+    /// announces and that never ends: it wrapped to 0 steps with an even m, and
+    /// the automatic step then grew past the stable step.
     pub fn of(scenario: &Scenario, model: &Model) -> Cadence {
         let interval = scenario.output.interval;
         let m = model.target.as_ref().map_or(1, |t| u64::from(t.interval));
-        let whole = |n: u64| n.div_ceil(m) * m;
+        let whole = |n: u64| n.div_ceil(m).saturating_mul(m);
         let (dt, steps_per_row) = if scenario.integrator.dt > 0.0 {
             let dt = scenario.integrator.dt;
             (dt, whole(((interval / dt).round() as u64).max(1)))
         } else {
             // Shrink the automatic step so that it divides the output interval.
             let bound = model.stable_step(scenario.integrator.safety);
-            let n = whole((interval / bound).ceil().max(1.0) as u64);
-            (interval / n as f64, n)
+            let n = (interval / bound).ceil().max(1.0);
+            if n < u64::MAX as f64 {
+                let n = whole(n as u64);
+                (interval / n as f64, n)
+            } else {
+                // Rows at the start and the end alone: the step is the bound.
+                (bound, u64::MAX)
+            }
         };
         let total_steps = whole((scenario.duration / dt - 1e-9).ceil().max(1.0) as u64);
         Cadence { dt, steps_per_row, total_steps }
@@ -516,7 +527,9 @@ impl<R: Real> Simulation<R> {
         // Equal times to the nearest step; a flight of fewer steps than intervals
         // would repeat steps, and the run loop takes one snapshot a step, so each
         // step is kept once (a snapshot at every step, the last at the end).
-        let mut snapshot_steps: Vec<u64> = (0..=snaps).map(|k| (k * total_steps + snaps / 2) / snaps).collect();
+        let mut snapshot_steps: Vec<u64> = (0..=u128::from(snaps))
+            .map(|k| ((k * u128::from(total_steps) + u128::from(snaps / 2)) / u128::from(snaps)) as u64)
+            .collect();
         snapshot_steps.dedup();
         let state = State::initial(&model, &lanes);
         let mut current = Evaluation::new(&model);
@@ -1368,5 +1381,34 @@ mod tests {
             assert_eq!(sim.start_velocity, before, "step {}", sim.step);
         }
         assert!(fired, "the late pilot fired within the run");
+    }
+
+    /// Counts past a `u64`: `integrator.dt = 1e-320` with a target and
+    /// `contact.interval = 2` wrapped the run's steps to 0 (the CLI wrote a flight
+    /// of 0 steps and exit 0), and `output.interval = 1e300` grew the automatic step
+    /// to 5.4e280 s. They stay at `u64::MAX` (a run the estimate announces) and at
+    /// the stable step.
+    #[test]
+    fn step_counts_past_a_u64_stay_at_its_largest() {
+        let mut s = Scenario::default();
+        s.target.shape = crate::scenario::TargetShape::Sphere;
+        s.contact.interval = 2;
+        s.integrator.dt = 1e-320;
+        let model = Model::build(&s).unwrap();
+        let c = Cadence::of(&s, &model);
+        assert_eq!((c.steps_per_row, c.total_steps), (u64::MAX, u64::MAX), "{c:?}");
+        let sim = Simulation::new(&s).unwrap();
+        assert_eq!(sim.total_steps(), u64::MAX);
+        assert!(!sim.is_finished());
+
+        let mut s = Scenario::default();
+        s.output.interval = 1e300;
+        let model = Model::build(&s).unwrap();
+        let c = Cadence::of(&s, &model);
+        assert!(c.dt <= model.stable_step(s.integrator.safety), "{c:?}");
+        assert_eq!(c.total_steps, (s.duration / c.dt - 1e-9).ceil() as u64, "{c:?}");
+        // The reference is as it was.
+        let c = Cadence::of(&Scenario::default(), &model);
+        assert_eq!((c.steps_per_row, c.total_steps), (1202, 601000), "{c:?}");
     }
 }
