@@ -205,7 +205,9 @@ pub fn markdown_reference() -> String {
          start from, and `--set key=value` overrides any key on the command line (array \
          elements by index: `--set pilots.speed.2=21.5`). Unknown keys, wrong types, \
          non-finite numbers and values outside the allowed range are errors that name the \
-         file, line, column and key.\n\n\
+         file, line, column and key; so is a file that holds nothing, not even a comment \
+         (a file cut short or the wrong file: one that means the reference says so in a \
+         comment).\n\n\
          The shipped examples in `scenarios/` include `paper.toml` (the reference, both \
          controls on), `net-30x30.toml` (a finer 30 x 30 mesh) and `strong-brake.toml` \
          (a 5 N brake over a wider window), and `capture-sphere.toml` and \

@@ -24,12 +24,24 @@ pub struct ScenarioFile {
 }
 
 impl ScenarioFile {
-    /// Reads and parses a scenario file; `None` reads the embedded reference.
+    /// Reads and parses a scenario file; `None` reads the embedded reference. A
+    /// file that holds nothing (whitespace at most) is refused: it is a file cut
+    /// short or the wrong file more often than the reference (which a comment says).
     pub fn read(path: Option<&Path>) -> Result<ScenarioFile> {
         let (path, text) = match path {
             Some(p) => {
                 let text =
                     std::fs::read_to_string(p).map_err(|source| Error::Read { path: p.to_path_buf(), source })?;
+                if text.trim().is_empty() {
+                    return Err(Error::Syntax {
+                        path: p.to_path_buf(),
+                        location: Location::of(&text, text.len()),
+                        key: None,
+                        message: "the file is empty: a scenario holds its keys, or a comment where it means the \
+                                  reference (every key at its default; `netcast scenario --out FILE` writes it)"
+                            .into(),
+                    });
+                }
                 (p.to_path_buf(), text)
             }
             None => (PathBuf::from("<embedded paper.toml>"), REFERENCE_TOML.to_string()),
@@ -349,6 +361,21 @@ mod tests {
         let text = "[pilots]\nmass = [1.0, 1.0, 1.0, 2.0]\n[environment]\nwind = [0, 0, 1]\n";
         assert_eq!(ScenarioFile::parse("x.toml".into(), text.into()).unwrap().scenario.pilots.mass[3], 2.0);
         ScenarioFile::read(None).unwrap();
+    }
+
+    /// An empty file (a file cut short, or the wrong file) flew the reference
+    /// with exit 0; it is refused, naming the file. A comment makes the reference.
+    #[test]
+    fn an_empty_file_is_refused() {
+        let dir = tempfile::tempdir().unwrap();
+        let p = dir.path().join("s.toml");
+        for text in ["", "\n", "  \n\t\n"] {
+            std::fs::write(&p, text).unwrap();
+            let msg = ScenarioFile::read(Some(&p)).unwrap_err().to_string();
+            assert!(msg.starts_with(&format!("{}:", p.display())) && msg.contains("the file is empty"), "{msg}");
+        }
+        std::fs::write(&p, "# the reference\n").unwrap();
+        assert_eq!(ScenarioFile::read(Some(&p)).unwrap().scenario, Scenario::default());
     }
 
     #[test]
