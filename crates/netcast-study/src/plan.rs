@@ -648,8 +648,10 @@ impl LoadedPlan {
                 let file = path.parent().unwrap_or(Path::new(".")).join(b);
                 let text =
                     std::fs::read_to_string(&file).map_err(|e| err(format!("`base` = {}: {e}", file.display())))?;
-                toml::from_str::<Scenario>(&text)
-                    .map_err(|e| err(format!("`base` = {}: {}", file.display(), e.to_string().trim_end())))?
+                // As `netcast run` reads it: a list longer than its key's is refused too.
+                netcast_io::scenario_file::ScenarioFile::parse(file, text)
+                    .map_err(|e| err(format!("`base`: {e}")))?
+                    .scenario
             }
         };
         for (k, v) in flatten(&plan.set) {

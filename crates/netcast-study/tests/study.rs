@@ -301,6 +301,12 @@ fn plan_errors_name_the_key() {
     std::fs::write(&path, "base = \"nowhere.toml\"\n").unwrap();
     let e = LoadedPlan::read(&path).unwrap_err().to_string();
     assert!(e.contains("`base`") && e.contains("nowhere.toml"), "{e}");
+    // A base whose list is longer than its key's was flown with the extra
+    // elements dropped unsaid; it is refused as `netcast run` refuses it.
+    std::fs::write(dir.path().join("long.toml"), "[environment]\nwind = [0, 0, 0, 1]\n").unwrap();
+    std::fs::write(&path, "base = \"long.toml\"\n").unwrap();
+    let e = LoadedPlan::read(&path).unwrap_err().to_string();
+    assert!(e.contains("`base`: ") && e.contains("long.toml:2:18: key `environment.wind`: invalid length 4"), "{e}");
     // A sweep plan given to optimize, and an optimisation plan given to sweep.
     let p = plan(dir.path(), "opt.toml", OPTIMIZE);
     let e = run_sweep(&p, &dir.path().join("x"), &quiet()).unwrap_err().to_string();
