@@ -139,6 +139,40 @@ fn signals_stop_run_compare_and_paper_cleanly() {
     }
 }
 
+/// One signal sent twice at once (GNU `timeout` signals the process and then its
+/// process group): the second ended the program at once, leaving the staging
+/// folder and the lock, in 6 to 11 of 20 tries. The same signal within `ECHO` of
+/// the first is the same request, so every try cleans up.
+#[test]
+fn a_signal_sent_twice_at_once_still_cleans_up() {
+    assert_eq!(netcast_io::interrupt::ECHO, Duration::from_millis(100));
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("twice");
+    for _ in 0..10 {
+        let mut child = netcast()
+            .args(["run", "--set", "duration=20", "--out", out.to_str().unwrap()])
+            .stdout(Stdio::null())
+            .stderr(Stdio::piped())
+            .spawn()
+            .unwrap();
+        let partial = dir.path().join(format!(".twice.partial-{}", child.id()));
+        wait_for(&partial, &mut child);
+        std::thread::sleep(Duration::from_millis(300)); // flying by now
+        let pid = child.id();
+        assert!(Command::new("sh")
+            .args(["-c", &format!("kill -TERM {pid}; kill -TERM {pid}")])
+            .status()
+            .unwrap()
+            .success());
+        let o = child.wait_with_output().unwrap();
+        let err = stderr(&o);
+        assert_eq!(o.status.code(), Some(143), "{err}");
+        assert!(err.contains("interrupted by SIGTERM: nothing written"), "{err}");
+        assert!(hidden(dir.path()).is_empty(), "left: {:?}", hidden(dir.path()));
+        assert!(!out.exists(), "nothing written");
+    }
+}
+
 /// `bench` stopped by SIGINT while it steps a net size: it went on to the end of
 /// its 20 s and exited 0 (the measurements step outside the run loop that polls
 /// the stop); it now ends within a second with 130 and the one line.
