@@ -32,6 +32,23 @@ fn wait_for(path: &Path, child: &mut Child) {
     }
 }
 
+/// Starts netcast with `args` and `--out out`, and returns once it is flying (its
+/// staging folder, also returned, exists and 300 ms have passed).
+fn spawn_flying(args: &[&str], out: &Path) -> (Child, PathBuf) {
+    let mut child = netcast()
+        .args(args)
+        .args(["--out", out.to_str().unwrap()])
+        .stdout(Stdio::null())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    let name = out.file_name().unwrap().to_string_lossy();
+    let partial = out.with_file_name(format!(".{name}.partial-{}", child.id()));
+    wait_for(&partial, &mut child);
+    std::thread::sleep(Duration::from_millis(300)); // flying by now
+    (child, partial)
+}
+
 fn stderr(o: &Output) -> String {
     String::from_utf8_lossy(&o.stderr).into_owned()
 }
@@ -116,16 +133,7 @@ fn signals_stop_run_compare_and_paper_cleanly() {
         // An earlier result that the interrupted run must not touch.
         std::fs::create_dir_all(&out).unwrap();
         std::fs::write(out.join("earlier.txt"), "kept").unwrap();
-        let mut child = netcast()
-            .args(&args)
-            .args(["--out", out.to_str().unwrap()])
-            .stdout(Stdio::null())
-            .stderr(Stdio::piped())
-            .spawn()
-            .unwrap();
-        let partial = dir.path().join(format!(".{name}.partial-{}", child.id()));
-        wait_for(&partial, &mut child);
-        std::thread::sleep(Duration::from_millis(300)); // flying by now
+        let (child, partial) = spawn_flying(&args, &out);
         let (o, took) = signal_and_wait(child, signal);
         let err = stderr(&o);
         assert_eq!(o.status.code(), Some(code), "{name} SIG{signal}: {err}");
@@ -149,15 +157,7 @@ fn a_signal_sent_twice_at_once_still_cleans_up() {
     let dir = tempfile::tempdir().unwrap();
     let out = dir.path().join("twice");
     for _ in 0..10 {
-        let mut child = netcast()
-            .args(["run", "--set", "duration=20", "--out", out.to_str().unwrap()])
-            .stdout(Stdio::null())
-            .stderr(Stdio::piped())
-            .spawn()
-            .unwrap();
-        let partial = dir.path().join(format!(".twice.partial-{}", child.id()));
-        wait_for(&partial, &mut child);
-        std::thread::sleep(Duration::from_millis(300)); // flying by now
+        let (child, _) = spawn_flying(&["run", "--set", "duration=20"], &out);
         let pid = child.id();
         assert!(Command::new("sh")
             .args(["-c", &format!("kill -TERM {pid}; kill -TERM {pid}")])
